@@ -1,0 +1,86 @@
+# autocharge: every set-up step, idempotent. `make demo` and `make test` are the two entry
+# points the README gives; each does all set-up on a fresh Debian 12 machine first.
+#
+# Layout made here (all ignored by git):
+#   .venv/          python venv from /usr/bin/python3 --system-site-packages (sees Debian's ROS)
+#   .ws/            catkin workspace; .ws/src/autocharge links to this checkout
+#   .stamps/        markers that make re-runs fast
+#   out/            demo and benchmark outputs (bags, PNGs, JSON)
+
+SHELL := /bin/bash
+ROOT  := $(abspath .)
+VENV  := $(ROOT)/.venv
+WS    := $(ROOT)/.ws
+STAMP := $(ROOT)/.stamps
+OUT   := $(ROOT)/out
+
+# Debian's ROS 1 (Noetic level) and the tools the package and its tests use.
+APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-runtime \
+  python3-genmsg python3-genpy python3-rospy python3-rostest python3-roslaunch python3-rosbag \
+  python3-rostopic python3-rosnode python3-rosmsg python3-rosparam python3-rosservice rosout \
+  rosbash librosbag-dev ros-robot-state-publisher python3-tf2-ros python3-tf2-geometry-msgs \
+  ros-std-msgs python3-std-msgs ros-geometry-msgs python3-geometry-msgs ros-nav-msgs \
+  python3-nav-msgs ros-sensor-msgs python3-sensor-msgs ros-visualization-msgs \
+  python3-visualization-msgs ros-diagnostic-msgs python3-diagnostic-msgs ros-tf2-msgs \
+  python3-tf2-msgs python3-rosgraph-msgs ros-rosgraph-msgs liburdfdom-tools \
+  libstd-msgs-dev libgeometry-msgs-dev python3-venv g++ cmake make
+
+# Everything below runs inside the workspace environment.
+ENV := source $(WS)/devel/setup.bash && export PATH="$(VENV)/bin:$$PATH" ROS_HOME="$(OUT)/ros" \
+       PYTHONDONTWRITEBYTECODE=1 &&
+
+.PHONY: setup apt venv ws demo test test-unit test-sim test-rostest rviz clean help
+help:
+	@echo "make demo   set up, then dock once in the headless simulation (results in out/demo/)"
+	@echo "make test   set up, then run every test (unit, simulation, rostest)"
+	@echo "make setup  only the set-up: apt packages, venv, catkin workspace"
+	@echo "make rviz   install rviz (large; not needed for demo or test)"
+
+setup: apt venv ws
+
+apt: $(STAMP)/apt
+$(STAMP)/apt: Makefile
+	@mkdir -p $(STAMP)
+	@if dpkg-query -W $(APT_PACKAGES) >/dev/null 2>&1 && \
+	    ! dpkg-query -W -f='$${db:Status-Status}\n' $(APT_PACKAGES) | grep -qvx installed; then \
+	  echo "apt: all packages present"; \
+	else \
+	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $(APT_PACKAGES); \
+	fi
+	@touch $@
+
+venv: $(STAMP)/venv
+$(STAMP)/venv: requirements.txt $(STAMP)/apt
+	@mkdir -p $(STAMP)
+	@[ -x $(VENV)/bin/python ] || /usr/bin/python3 -m venv --system-site-packages $(VENV)
+	$(VENV)/bin/pip install --disable-pip-version-check -q -r requirements.txt
+	@touch $@
+
+ws: $(WS)/devel/setup.bash
+$(WS)/devel/setup.bash: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(STAMP)/venv
+	@mkdir -p $(WS)/src
+	@ln -sfn $(ROOT) $(WS)/src/autocharge
+	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=OFF > $(WS)/catkin_make.log 2>&1 \
+	  || { tail -40 $(WS)/catkin_make.log; exit 1; }
+	@touch $@
+
+demo: setup
+	@mkdir -p $(OUT)
+	@$(ENV) python scripts/run_demo --out $(OUT)/demo
+
+test: setup test-unit test-sim test-rostest
+
+test-unit: setup
+	@$(ENV) python -m pytest -q test/unit
+
+test-sim: setup
+	@$(ENV) python -m pytest -q test/sim
+
+test-rostest: setup
+	@$(ENV) bash test/rostest/run_all.sh
+
+rviz: apt
+	DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends rviz
+
+clean:
+	rm -rf $(WS) $(STAMP) $(OUT)

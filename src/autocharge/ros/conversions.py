@@ -1,0 +1,88 @@
+"""Message <-> numpy conversions. The one place that knows both the core's types and ROS's.
+
+cv_bridge is not used: Debian's build links Debian's numpy/OpenCV, not the venv's.
+"""
+import numpy as np
+import rospy
+from geometry_msgs.msg import Point, Pose, Quaternion, Transform, Vector3
+from sensor_msgs.msg import Image
+
+from autocharge import geometry
+
+# sensor_msgs/Image encodings handled here -> (numpy dtype, channels)
+_ENCODINGS = {"mono8": (np.uint8, 1), "rgb8": (np.uint8, 3), "bgr8": (np.uint8, 3),
+              "rgba8": (np.uint8, 4), "bgra8": (np.uint8, 4), "mono16": (np.uint16, 1)}
+
+
+def stamp_to_sec(stamp):
+    """rospy.Time -> float seconds."""
+    return stamp.to_sec()
+
+
+def sec_to_stamp(t):
+    """float seconds -> rospy.Time."""
+    return rospy.Time.from_sec(t)
+
+
+def image_to_numpy(msg):
+    """sensor_msgs/Image -> (H, W) or (H, W, C) array (a view when the rows are packed).
+
+    Raises ValueError for an encoding not handled or a data size that does not match.
+    """
+    if msg.encoding not in _ENCODINGS:
+        raise ValueError("image encoding %r not supported (use one of %s)"
+                         % (msg.encoding, ", ".join(sorted(_ENCODINGS))))
+    dtype, ch = _ENCODINGS[msg.encoding]
+    itemsize = np.dtype(dtype).itemsize
+    row = msg.width * ch * itemsize
+    if msg.step < row or len(msg.data) < msg.step * msg.height:
+        raise ValueError("image %dx%d %s: step %d / %d bytes do not match"
+                         % (msg.width, msg.height, msg.encoding, msg.step, len(msg.data)))
+    buf = np.frombuffer(msg.data, dtype=np.uint8, count=msg.step * msg.height)
+    buf = buf.reshape(msg.height, msg.step)[:, :row]
+    arr = buf.view(dtype).reshape(msg.height, msg.width, ch)
+    if msg.is_bigendian != (np.dtype(dtype).byteorder == ">") and itemsize > 1:
+        arr = arr.byteswap()
+    return arr[:, :, 0] if ch == 1 else arr
+
+
+def numpy_to_image(arr, encoding, stamp=None, frame_id=""):
+    """(H, W) or (H, W, C) uint8/uint16 array -> sensor_msgs/Image with the given encoding."""
+    arr = np.ascontiguousarray(arr)
+    dtype, ch = _ENCODINGS[encoding]
+    if arr.dtype != dtype or (arr.shape[2] if arr.ndim == 3 else 1) != ch:
+        raise ValueError("array %s %s does not fit encoding %s" % (arr.shape, arr.dtype, encoding))
+    msg = Image()
+    if stamp is not None:
+        msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = arr.shape[:2]
+    msg.encoding = encoding
+    msg.is_bigendian = 0
+    msg.step = msg.width * ch * arr.dtype.itemsize
+    msg.data = arr.tobytes()
+    return msg
+
+
+def pose_to_matrix(pose):
+    """geometry_msgs/Pose -> 4x4 transform."""
+    p, q = pose.position, pose.orientation
+    return geometry.transform((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+
+
+def transform_to_matrix(tf):
+    """geometry_msgs/Transform -> 4x4 transform."""
+    t, q = tf.translation, tf.rotation
+    return geometry.transform((t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
+
+
+def matrix_to_pose(t):
+    """4x4 transform -> geometry_msgs/Pose."""
+    (x, y, z), (qx, qy, qz, qw) = geometry.transform_parts(t)
+    return Pose(position=Point(x, y, z), orientation=Quaternion(qx, qy, qz, qw))
+
+
+def matrix_to_transform(t):
+    """4x4 transform -> geometry_msgs/Transform."""
+    (x, y, z), (qx, qy, qz, qw) = geometry.transform_parts(t)
+    return Transform(translation=Vector3(x, y, z), rotation=Quaternion(qx, qy, qz, qw))
