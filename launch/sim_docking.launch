@@ -1,0 +1,51 @@
+<?xml version="1.0"?>
+<!-- Simulated docking, headless by default: the pybullet bridge (robot, station, camera),
+     robot_state_publisher, the docking pipeline and the ground-truth monitor.
+     roslaunch autocharge sim_docking.launch start_y:=0.6 start_yaw:=-0.2 rviz:=true -->
+<launch>
+  <arg name="start_x" default="-2.6" doc="[m] start x of base_link in world (the tag is at x = -0.04, facing -x)"/>
+  <arg name="start_y" default="0.6" doc="[m] start y of base_link in world (+y: left of the tag's perpendicular line, seen from the robot)"/>
+  <arg name="start_yaw" default="-0.2" doc="[rad] start heading in world (0 faces the tag)"/>
+  <arg name="gui" default="false" doc="open pybullet's own window"/>
+  <arg name="rviz" default="false" doc="start rviz with rviz/docking.rviz"/>
+  <arg name="record" default="false" doc="record a bag of the run"/>
+  <arg name="bag" default="$(env HOME)/autocharge_sim_docking.bag" doc="bag file written when record:=true"/>
+  <arg name="lockstep" default="true" doc="sim time waits for the pipeline's answer to each camera frame (load-independent results)"/>
+  <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
+  <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
+  <arg name="result_file" default="" doc="JSON file the monitor writes the run's result to"/>
+  <arg name="shutdown_on_result" default="false" doc="end the launch when the run has ended"/>
+  <arg name="time_limit" default="120.0" doc="[s] sim time allowed for the docking"/>
+  <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <include file="$(find autocharge)/launch/includes/sim.launch.xml">
+    <arg name="start_x" value="$(arg start_x)"/>
+    <arg name="start_y" value="$(arg start_y)"/>
+    <arg name="start_yaw" value="$(arg start_yaw)"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="lockstep" value="$(arg lockstep)"/>
+    <arg name="pace" value="$(arg pace)"/>
+    <arg name="camera_noise_stddev" value="$(arg camera_noise_stddev)"/>
+  </include>
+
+  <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
+    <arg name="docking_config" value="$(arg docking_config)"/>
+  </include>
+
+  <node pkg="autocharge" type="dock_monitor" name="dock_monitor" output="screen"
+        required="$(arg shutdown_on_result)">
+    <rosparam command="load" file="$(find autocharge)/config/dock_monitor.yaml"/>
+    <param name="result_file" value="$(arg result_file)"/>
+    <param name="shutdown_on_result" value="$(arg shutdown_on_result)"/>
+    <param name="time_limit" value="$(arg time_limit)"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find autocharge)/rviz/docking.rviz"/>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-O $(arg bag) /clock /tf /tf_static odom ground_truth/odom ground_truth/contact cmd_vel
+              ar_pose_marker distance_angle docking_state dock_result robot_path joint_states
+              camera/camera_info visualization_marker"/>
+</launch>

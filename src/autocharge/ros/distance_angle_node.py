@@ -1,0 +1,79 @@
+"""distance_angle node: ar_pose_marker + tf -> distance_angle (thesis 4.2.1).
+
+Subscribes ``ar_pose_marker`` (autocharge/AlvarMarkers), looks up the tag pose in
+``~camera_frame`` and the robot yaw (``~odom_frame`` -> ``~base_frame``) in tf at the marker's
+stamp, and publishes ``distance_angle`` (autocharge/DistanceAngle) with the same stamp.
+"""
+import math
+from dataclasses import dataclass
+
+import rospy
+import tf2_ros
+
+from autocharge.config import check
+from autocharge.extraction import DistanceAngleExtractor, ExtractionConfig, InvalidPose
+from autocharge.geometry import yaw_from_quaternion
+from autocharge.msg import AlvarMarkers, DistanceAngle
+from autocharge.ros import params
+from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
+
+
+@dataclass
+class NodeConfig:
+    marker_id: int = 0              # [-] id of the station's tag
+    camera_frame: str = "camera_link"  # body frame of the camera (x forward, y left, z up)
+    odom_frame: str = "odom"
+    base_frame: str = "base_link"
+    tf_timeout: float = 0.2         # [s] how long to wait for tf at the marker's stamp
+
+    def __post_init__(self):
+        self.marker_id = int(check("marker_id", self.marker_id, 0))
+        self.tf_timeout = check("tf_timeout", self.tf_timeout, 0.0)
+
+
+class DistanceAngleNode:
+    def __init__(self):
+        self.cfg = params.load(NodeConfig)
+        self.extractor = DistanceAngleExtractor(params.load(ExtractionConfig))
+        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.pub = rospy.Publisher("distance_angle", DistanceAngle, queue_size=10)
+        self.seen = False
+        self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5)
+
+    def lookup(self, target, source, stamp):
+        return transform_to_matrix(self.tf_buffer.lookup_transform(
+            target, source, stamp, rospy.Duration(self.cfg.tf_timeout)).transform)
+
+    def on_markers(self, msg):
+        marker = next((m for m in msg.markers if m.id == self.cfg.marker_id), None)
+        if marker is None:
+            return
+        stamp = marker.header.stamp if not marker.header.stamp.is_zero() else msg.header.stamp
+        frame = marker.pose.header.frame_id or msg.header.frame_id
+        try:
+            t_cam_tag = self.lookup(self.cfg.camera_frame, frame, stamp) @ pose_to_matrix(marker.pose.pose)
+            yaw = float("nan")
+            if self.extractor.config.orientation_source == "odom":
+                tf = self.tf_buffer.lookup_transform(self.cfg.odom_frame, self.cfg.base_frame, stamp,
+                                                     rospy.Duration(self.cfg.tf_timeout))
+                q = tf.transform.rotation
+                yaw = yaw_from_quaternion((q.x, q.y, q.z, q.w))
+            da = self.extractor.update(t_cam_tag, yaw)
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                tf2_ros.ExtrapolationException) as e:
+            rospy.logwarn_throttle(2.0, "distance_angle: no transform at the marker's stamp: %s" % e)
+            return
+        except (InvalidPose, ValueError) as e:
+            rospy.logwarn_throttle(2.0, "distance_angle: tag pose rejected: %s" % e)
+            return
+        if not self.seen:
+            rospy.loginfo("distance_angle: tag %d seen at %.2f m, angle %.1f deg, orientation %.1f deg",
+                          marker.id, da.distance, math.degrees(da.angle), math.degrees(da.orientation))
+            self.seen = True
+        out = DistanceAngle(distance=da.distance, angle=da.angle, orientation=da.orientation)
+        out.header.stamp = stamp
+        out.header.frame_id = self.cfg.camera_frame
+        rospy.logdebug("distance %.3f m angle %.4f rad orientation %.4f rad",
+                       da.distance, da.angle, da.orientation)
+        self.pub.publish(out)

@@ -1,0 +1,35 @@
+#!/usr/bin/env python3
+"""rostest: one simulated docking from the start pose the .test file gives, judged by the
+ground-truth monitor (dock_result). Tolerances are the package's stated docking accuracy."""
+import json
+import math
+import sys
+import unittest
+
+import rospy
+import rostest
+from std_msgs.msg import String
+
+LATERAL_TOL = 0.020    # [m] |lateral error| of the camera at the docking point
+HEADING_TOL = 0.035    # [rad] |heading error| (2 deg)
+DISTANCE_TOL = 0.030   # [m] |distance error| along the tag's normal
+WAIT = 600.0           # [s] wall clock to wait for the run's result
+
+
+class DockingTest(unittest.TestCase):
+    def test_docks(self):
+        rospy.init_node("test_docking")
+        msg = rospy.wait_for_message("dock_result", String, timeout=WAIT)
+        r = json.loads(msg.data)
+        rospy.loginfo("result: %s", r["summary"])
+        self.assertEqual(r["result"], "docked", r["summary"])
+        self.assertNotEqual(r["result"], "contact")
+        self.assertGreater(r["min_clearance"], 0.0, "the camera passed the station's face")
+        self.assertLess(abs(r["lateral_error"]), LATERAL_TOL, r["summary"])
+        self.assertLess(abs(r["heading_error"]), HEADING_TOL, r["summary"])
+        self.assertLess(abs(r["distance_error"]), DISTANCE_TOL, r["summary"])
+        self.assertTrue(math.isfinite(r["real_time_factor"]))
+
+
+if __name__ == "__main__":
+    rostest.rosrun("autocharge", "test_docking", DockingTest, sys.argv)
