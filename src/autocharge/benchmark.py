@@ -1,0 +1,152 @@
+"""Monte-Carlo docking benchmark: start poses, statistics (no ROS; the runner is
+``scripts/benchmark``).
+
+Start envelope (thesis 3.2, figure 3.8: the robot is brought near the station with the tag in
+view): the camera ``distance`` [m] from the tag in [d_low, d_high]; its position bearing from
+the tag's perpendicular line ``theta`` [rad] within the camera's half field of view less a
+margin; the robot's heading such that the tag's bearing in the image ``beta = theta - epsilon``
+is within the same bound. Poses are drawn with numpy's seeded generator, so the same seed gives
+the same poses whatever the parallelism.
+
+World frame as the simulation's: the tag faces -x from (tag_x, 0); yaw 0 faces the tag.
+"""
+import csv
+import math
+from dataclasses import dataclass
+from typing import List, NamedTuple
+
+import numpy as np
+
+from autocharge.config import ConfigError, check
+from autocharge.geometry import wrap_angle
+
+
+@dataclass
+class Envelope:
+    distance_low: float = 1.0        # [m] nearest start, camera to tag
+    distance_high: float = 3.0       # [m] farthest start
+    horizontal_fov: float = 1.0472   # [rad] camera's horizontal field of view
+    margin: float = math.radians(8)  # [rad] the tag stays this far inside the image edge
+    tag_x: float = -0.04             # [m] world x of the tag face
+    camera_x: float = 0.04           # [m] camera_link ahead of base_link (urdf/robot.urdf)
+
+    def __post_init__(self):
+        self.distance_low = check("distance_low", self.distance_low, 0.0, low_open=True)
+        self.distance_high = check("distance_high", self.distance_high, self.distance_low)
+        self.horizontal_fov = check("horizontal_fov", self.horizontal_fov, 0.0, math.pi, low_open=True)
+        self.margin = check("margin", self.margin, 0.0)
+        if self.margin >= self.horizontal_fov / 2:
+            raise ConfigError("parameter margin=%g must be below half the field of view" % self.margin)
+        self.tag_x = check("tag_x", self.tag_x)
+        self.camera_x = check("camera_x", self.camera_x)
+
+    @property
+    def bearing_limit(self):
+        """[rad] largest |bearing| of the tag in the image, and of the start position."""
+        return self.horizontal_fov / 2 - self.margin
+
+
+class StartPose(NamedTuple):
+    x: float    # [m] base_link in world
+    y: float    # [m]
+    yaw: float  # [rad]
+
+
+def pose_from_relation(env, distance, theta, epsilon):
+    """base_link pose in world for a camera at ``distance`` [m] and position bearing
+    ``theta`` [rad] from the tag, the robot at orientation ``epsilon`` [rad]."""
+    # station frame: x along the tag normal (world -x), y along the tag's x axis (world -y)
+    cam_x = env.tag_x - distance * math.cos(theta)
+    cam_y = -distance * math.sin(theta)
+    yaw = wrap_angle(epsilon)
+    return StartPose(cam_x - env.camera_x * math.cos(yaw), cam_y - env.camera_x * math.sin(yaw), yaw)
+
+
+def relation_from_pose(env, pose):
+    """(distance [m], theta [rad], tag bearing in the image [rad]) of a base_link pose."""
+    cam_x = pose.x + env.camera_x * math.cos(pose.yaw)
+    cam_y = pose.y + env.camera_x * math.sin(pose.yaw)
+    h, b = env.tag_x - cam_x, -cam_y
+    theta = math.atan2(b, h)
+    return math.hypot(h, b), theta, wrap_angle(theta - pose.yaw)
+
+
+def sample_start_poses(n, seed, env=None):
+    """``n`` start poses drawn uniformly over the envelope with ``seed``."""
+    env = env or Envelope()
+    rng = np.random.default_rng(seed)
+    lim = env.bearing_limit
+    poses = []
+    for _ in range(n):
+        d = rng.uniform(env.distance_low, env.distance_high)
+        theta = rng.uniform(-lim, lim)
+        beta = rng.uniform(-lim, lim)
+        poses.append(pose_from_relation(env, d, theta, theta - beta))
+    return poses
+
+
+def read_poses(path):
+    """Start poses from CSV (header x,y,yaw) or YAML (a list of {x, y, yaw}) [m, m, rad]."""
+    if path.endswith((".yaml", ".yml")):
+        import yaml
+        with open(path) as f:
+            rows = yaml.safe_load(f)
+    else:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    try:
+        return [StartPose(float(r["x"]), float(r["y"]), float(r["yaw"])) for r in rows]
+    except (KeyError, TypeError, ValueError) as e:
+        raise ValueError("%s: each pose needs numeric x, y, yaw: %s" % (path, e))
+
+
+def wilson_interval(successes, n, z=1.959964):
+    """95% Wilson score interval of a success rate (robust at 0 and n successes)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+class Stats(NamedTuple):
+    median: float
+    p95: float
+    max: float
+
+
+def stats(values):
+    """median / p95 / max of |values| (NaN for none)."""
+    v = np.abs(np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float))
+    if v.size == 0:
+        return Stats(float("nan"), float("nan"), float("nan"))
+    return Stats(float(np.median(v)), float(np.percentile(v, 95)), float(v.max()))
+
+
+def summarize(results):
+    """Summary dict of per-attempt result dicts (keys as dock_monitor's JSON)."""
+    n = len(results)
+    ok = [r for r in results if r.get("result") == "docked"]
+    low, high = wilson_interval(len(ok), n)
+    reasons = {}
+    for r in results:
+        reasons[r.get("result", "broken")] = reasons.get(r.get("result", "broken"), 0) + 1
+    out = dict(attempts=n, docked=len(ok), success_rate=(len(ok) / n if n else float("nan")),
+               success_ci95=(low, high), outcomes=reasons)
+    for key in ("lateral_error", "heading_error", "distance_error", "time", "path_length"):
+        out[key] = stats([r.get(key) for r in ok])._asdict()
+    out["real_time_factor"] = stats([r.get("real_time_factor") for r in results]).median
+    return out
+
+
+def summary_line(s):
+    """The benchmark's last line, one machine-readable summary."""
+    return ("benchmark: attempts %d docked %d success_rate %.3f ci95 %.3f-%.3f "
+            "lateral_mm_median %.1f lateral_mm_p95 %.1f heading_deg_median %.2f "
+            "distance_mm_median %.1f real_time_factor %.2f"
+            % (s["attempts"], s["docked"], s["success_rate"], s["success_ci95"][0],
+               s["success_ci95"][1], s["lateral_error"]["median"] * 1e3,
+               s["lateral_error"]["p95"] * 1e3, math.degrees(s["heading_error"]["median"]),
+               s["distance_error"]["median"] * 1e3, s["real_time_factor"]))

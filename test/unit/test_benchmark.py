@@ -1,0 +1,71 @@
+"""The benchmark's own logic: start poses inside the envelope, statistics by hand."""
+import math
+
+import pytest
+
+from autocharge import benchmark as bm
+
+TOL = 1e-9
+
+
+def test_sampled_poses_lie_inside_the_envelope():
+    env = bm.Envelope()
+    poses = bm.sample_start_poses(500, seed=3, env=env)
+    for p in poses:
+        d, theta, beta = bm.relation_from_pose(env, p)
+        assert env.distance_low - TOL <= d <= env.distance_high + TOL
+        assert abs(theta) <= env.bearing_limit + TOL  # position inside the view cone
+        assert abs(beta) <= env.bearing_limit + TOL   # tag inside the image with the margin
+    xs = [p.x for p in poses]
+    assert max(xs) < env.tag_x  # all in front of the station
+
+
+def test_same_seed_same_poses_other_seed_others():
+    assert bm.sample_start_poses(5, 7) == bm.sample_start_poses(5, 7)
+    assert bm.sample_start_poses(5, 7) != bm.sample_start_poses(5, 8)
+
+
+def test_pose_relation_round_trip_by_hand():
+    env = bm.Envelope(tag_x=-0.04, camera_x=0.04)
+    # on the line, facing the tag, camera 2 m away: base_link at x = -0.04 - 2 - 0.04
+    p = bm.pose_from_relation(env, 2.0, 0.0, 0.0)
+    assert (p.x, p.y, p.yaw) == pytest.approx((-2.08, 0.0, 0.0), abs=TOL)
+    p = bm.pose_from_relation(env, 2.0, 0.2, 0.1)
+    d, theta, beta = bm.relation_from_pose(env, p)
+    assert (d, theta, beta) == pytest.approx((2.0, 0.2, 0.1), abs=TOL)
+
+
+def test_wilson_interval_by_hand():
+    # 45 of 50: p = 0.9; Wilson 95% = (0.7864, 0.9565)
+    low, high = bm.wilson_interval(45, 50)
+    assert low == pytest.approx(0.7864, abs=5e-4)
+    assert high == pytest.approx(0.9565, abs=5e-4)
+    assert bm.wilson_interval(0, 10)[0] == pytest.approx(0.0, abs=TOL)
+    assert bm.wilson_interval(10, 10)[1] == pytest.approx(1.0, abs=TOL)
+
+
+def test_summary_counts_outcomes_and_uses_docked_errors_only():
+    results = [dict(result="docked", lateral_error=e, heading_error=0.01, distance_error=0.0,
+                    time=30.0, path_length=2.5, real_time_factor=1.5) for e in (0.001, -0.003, 0.002)]
+    results.append(dict(result="tag_lost", lateral_error=0.5, real_time_factor=1.5))
+    s = bm.summarize(results)
+    assert s["attempts"] == 4 and s["docked"] == 3
+    assert s["success_rate"] == pytest.approx(0.75, abs=TOL)
+    assert s["outcomes"] == {"docked": 3, "tag_lost": 1}
+    assert s["lateral_error"]["median"] == pytest.approx(0.002, abs=TOL)
+    assert s["lateral_error"]["max"] == pytest.approx(0.003, abs=TOL)
+    line = bm.summary_line(s)
+    assert line.startswith("benchmark: attempts 4 docked 3 success_rate 0.750")
+
+
+def test_poses_file(tmp_path):
+    f = tmp_path / "poses.csv"
+    f.write_text("x,y,yaw\n-2.0,0.5,-0.1\n-1.5,-0.2,0.0\n")
+    assert bm.read_poses(str(f)) == [bm.StartPose(-2.0, 0.5, -0.1), bm.StartPose(-1.5, -0.2, 0.0)]
+    y = tmp_path / "poses.yaml"
+    y.write_text("- {x: -2.0, y: 0.5, yaw: -0.1}\n")
+    assert bm.read_poses(str(y)) == [bm.StartPose(-2.0, 0.5, -0.1)]
+    bad = tmp_path / "bad.csv"
+    bad.write_text("x,y\n1,2\n")
+    with pytest.raises(ValueError):
+        bm.read_poses(str(bad))
