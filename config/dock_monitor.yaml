@@ -17,3 +17,5 @@ tag_lost_limit: 5.0
 envelope_radius: 4.5
 # [m] minimum spacing of the poses in robot_path. Default 0.02.
 path_spacing: 0.02
+# [-] id of the station's tag, for counting camera frames without it. Default 0.
+marker_id: 0

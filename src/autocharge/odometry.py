@@ -43,7 +43,7 @@ class OdometryInputError(ValueError):
 
 @dataclasses.dataclass
 class OdometryConfig:
-    ticks_per_revolution: float = 20.0  # [ticks/rev] encoder edges counted per wheel turn
+    ticks_per_revolution: float = 40.0  # [ticks/rev] edges counted per turn (20 slots, 2 edges)
     wheel_radius: float = 0.0325        # [m]
     wheel_separation: float = 0.14      # [m] between the wheels' contact points
     max_interval: float = 0.5           # [s] longer gaps between messages give no speed

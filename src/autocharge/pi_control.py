@@ -5,8 +5,8 @@ integral is taken over time (I += Ki e dt), so the gains do not depend on the co
 ``kp`` [PWM per rad/s], ``ki`` [PWM per rad] (the integral of a speed error is an angle).
 On top of the thesis:
 - Output clamped to +-max_pwm.
-- Anti-windup by conditional integration: while the output is saturated, the integral is not
-  advanced in the direction that pushes further into saturation; it is also kept inside
+- Anti-windup by conditional integration (clamping): while the error drives the output past
+  the limit, the integral grows only until the output meets the limit; it is also kept inside
   +-max_pwm. So after a stall or a long saturation the wheel does not overshoot by the
   integral piled up meanwhile.
 - Stop: a target below ``stop_speed`` means stop: PWM 0 and the integral cleared (also when
@@ -74,10 +74,13 @@ class PiController:
         base = sign * c.deadband_pwm + c.kp * error            # feed-forward + P [PWM]
         candidate = _clamp(self.integral + c.ki * error * dt, c.max_pwm)
         out = base + candidate
-        # Conditional integration: keep the old integral when saturated and the error pushes
-        # further out (thesis 5.3 has no anti-windup; its 255-PWM runs show why it is needed).
-        if abs(out) > c.max_pwm and (error > 0) == (out > 0):
-            candidate = self.integral
+        # Conditional integration: while the error pushes the output past the limit, the
+        # integral grows only up to where the output meets the limit, never beyond (thesis 5.3
+        # has no anti-windup; its logs saturated at 255 PWM).
+        if out > c.max_pwm and error > 0:
+            candidate = max(self.integral, c.max_pwm - base)
+        elif out < -c.max_pwm and error < 0:
+            candidate = min(self.integral, -c.max_pwm - base)
         self.integral = candidate
         return _clamp(base + self.integral, c.max_pwm)
 

@@ -21,7 +21,7 @@ from std_msgs.msg import Bool, String
 from autocharge import geometry
 from autocharge.config import check
 from autocharge.evaluation import DockEvaluator, EvaluationConfig, summary_line
-from autocharge.msg import DockingState
+from autocharge.msg import AlvarMarkers, DockingState
 from autocharge.ros import params
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
 
@@ -35,6 +35,7 @@ class MonitorConfig:
     result_file: str = ""            # JSON result written here when set
     shutdown_on_result: bool = False  # end the node (and a launch with required="true")
     path_spacing: float = 0.02       # [m] minimum distance between poses of robot_path
+    marker_id: int = 0               # [-] the station's tag, for counting missed frames
 
     def __post_init__(self):
         self.path_spacing = check("path_spacing", self.path_spacing, 0.0)
@@ -50,18 +51,26 @@ class DockMonitorNode:
         self.t_base_camera = None
         self.phase = "waiting"
         self.contact = False
+        self.frames = 0          # camera frames the detector answered
+        self.frames_missed = 0   # of those, frames without the station's tag
         self.wall_start = None
         self.sim_start = None
         self.path = Path()
         self.path.header.frame_id = self.cfg.world_frame
         self.path_pub = rospy.Publisher("robot_path", Path, queue_size=1, latch=True)
         self.result_pub = rospy.Publisher("dock_result", String, queue_size=1, latch=True)
+        rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=10)
         rospy.Subscriber("docking_state", DockingState, self.on_state, queue_size=10)
         rospy.Subscriber("ground_truth/contact", Bool, self.on_contact, queue_size=10)
         rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=10)
 
     def on_state(self, msg):
         self.phase = msg.phase
+
+    def on_markers(self, msg):
+        if self.evaluator.outcome is None:
+            self.frames += 1
+            self.frames_missed += not any(m.id == self.cfg.marker_id for m in msg.markers)
 
     def on_contact(self, msg):
         self.contact = self.contact or msg.data  # latched: a touch is never forgotten
@@ -110,7 +119,8 @@ class DockMonitorNode:
         wall = time.monotonic() - self.wall_start
         rtf = (t - self.sim_start) / wall if wall > 0 else float("nan")
         line = summary_line(outcome, rtf)
-        result = dict(outcome._asdict(), docked=outcome.docked, real_time_factor=rtf, summary=line)
+        result = dict(outcome._asdict(), docked=outcome.docked, real_time_factor=rtf, summary=line,
+                      frames=self.frames, frames_missed=self.frames_missed)
         rospy.loginfo("dock_monitor: %s", line)
         self.result_pub.publish(String(data=json.dumps(result)))
         if self.cfg.result_file:

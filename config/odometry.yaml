@@ -1,0 +1,20 @@
+# odometry node (thesis 5.4.2). The wheel dimensions (wheel_radius [m], wheel_separation [m],
+# ticks_per_revolution [ticks/rev]) come from config/robot.yaml.
+
+# Longest interval between two wheel_encoder messages that still gives a speed [s]. After a
+# longer gap the message's ticks still move the pose, but no speed is computed from it.
+# Default 0.5 (the firmware publishes every 0.1 s).
+max_interval: 0.5
+# Largest tick count per wheel accepted in one message [ticks]; larger counts are reading
+# errors and are rejected with a warning. Default 100 (2.5 wheel turns in one 0.1 s period).
+max_ticks: 100
+# Variance of a wheel's travelled distance per metre it travels [m^2/m] (slip, floor): the
+# pose covariance model. Default 0.001 (about 3 cm standard deviation per metre).
+slip_variance: 0.001
+# Frame of the integrated pose (header.frame_id of odom). Default odom.
+odom_frame: odom
+# Frame of the robot body (child_frame_id of odom). Default base_link.
+base_frame: base_link
+# Broadcast tf odom_frame -> base_frame (false when another node, e.g. a filter, does it).
+# Default true.
+publish_tf: true

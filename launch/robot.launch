@@ -1,0 +1,40 @@
+<!-- The real robot: Arduino over the serial bridge, odometry and PI wheel-speed control, the
+     robot model's tf, and the docking stack on a camera's image topics.
+     e.g. roslaunch autocharge robot.launch port:=/dev/ttyACM0
+          roslaunch autocharge robot.launch camera_image:=/usb_cam/image_rect
+                    camera_info:=/usb_cam/camera_info -->
+<launch>
+  <arg name="port" default="/dev/ttyUSB0" doc="serial device of the Arduino"/>
+  <arg name="baud" default="57600" doc="serial baud rate [bit/s] (the firmware's Serial.begin)"/>
+  <arg name="camera_image" default="/zed/left/image_rect_color"
+       doc="rectified camera image topic (sensor_msgs/Image), e.g. a ZED's left image"/>
+  <arg name="camera_info" default="/zed/left/camera_info"
+       doc="camera_info topic (sensor_msgs/CameraInfo) matching camera_image"/>
+  <arg name="camera_frame" default="camera_link"
+       doc="the camera's body frame (x forward, y left, as in urdf/robot.urdf)"/>
+  <arg name="camera_optical_frame" default="camera_link_optical"
+       doc="the camera's optical frame (z forward) the detector expresses tag poses in"/>
+  <arg name="motor_controller_config" default="$(find autocharge)/config/motor_controller.yaml"
+       doc="YAML of the PI controller: kp, ki, deadband_pwm (the thesis's motors start at 190)"/>
+
+  <node pkg="autocharge" type="serial_bridge" name="serial_bridge" output="screen"
+        respawn="true" respawn_delay="2">
+    <rosparam file="$(find autocharge)/config/serial_bridge.yaml" command="load"/>
+    <param name="port" value="$(arg port)"/>
+    <param name="baud" value="$(arg baud)"/>
+  </node>
+
+  <include file="$(find autocharge)/launch/includes/base.launch.xml">
+    <arg name="motor_controller_config" value="$(arg motor_controller_config)"/>
+  </include>
+
+  <param name="robot_description" textfile="$(find autocharge)/urdf/robot.urdf"/>
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+
+  <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
+    <arg name="camera_image" value="$(arg camera_image)"/>
+    <arg name="camera_info" value="$(arg camera_info)"/>
+    <arg name="camera_frame" value="$(arg camera_frame)"/>
+    <arg name="output_frame" value="$(arg camera_optical_frame)"/>
+  </include>
+</launch>
