@@ -41,9 +41,10 @@ from autocharge import geometry
 WALL_X = 0.0                # [m]
 STATION_X = (-0.04, 0.0)    # [m]
 STATION_Y = (-0.15, 0.15)   # [m]
-TAG_XY = (0.0, 0.0)         # [m] tag centre seen from above
+TAG_XY = (-0.04, 0.0)       # [m] tag centre seen from above (on the station's front face)
 # Tag frame axes in world (ar_track_alvar's tag frame: z out of the face, into the room at -x;
 # x to the right seen from the front, i.e. world -y; y up): columns are the tag's x, y, z.
+CAMERA_OFFSET = (0.04, 0.0)  # [m] camera_link in base_link (urdf/robot.urdf)
 R_WORLD_TAG = np.array([[0.0, 0.0, -1.0],
                         [-1.0, 0.0, 0.0],
                         [0.0, 1.0, 0.0]])
@@ -462,7 +463,7 @@ def plot_distance_angle(data, path):
     return None
 
 
-def detector_against_truth(data, camera_offset=(0.0, 0.0)):
+def detector_against_truth(data, camera_offset=CAMERA_OFFSET):
     """Camera positions from the detector and from the ground truth at the detector's times.
 
     Uses the most frequent tag id. Returns ``(t [s], detected (N, 2) [m], truth (N, 2) [m])``
@@ -484,7 +485,7 @@ def detector_against_truth(data, camera_offset=(0.0, 0.0)):
     return markers["t"][sel], det, np.column_stack([cx, cy])
 
 
-def plot_detector(data, path, camera_offset=(0.0, 0.0)):
+def plot_detector(data, path, camera_offset=CAMERA_OFFSET):
     """Detector's camera position against the ground truth: from above and the error in time."""
     res = detector_against_truth(data, camera_offset)
     if res is None:
@@ -519,7 +520,7 @@ def plot_detector(data, path, camera_offset=(0.0, 0.0)):
     return None
 
 
-def plot_all(data, out_dir, max_age=MAX_AGE, camera_offset=(0.0, 0.0)):
+def plot_all(data, out_dir, max_age=MAX_AGE, camera_offset=CAMERA_OFFSET):
     """Write every figure the bag has the topics for. Returns ``(written paths, notes)``."""
     os.makedirs(out_dir, exist_ok=True)
     written, notes = [], list(data.notes)
@@ -545,7 +546,7 @@ def main(argv=None):
     parser.add_argument("--out", help="output directory (default: <bag name>_plots next to it)")
     parser.add_argument("--max-age", type=float, default=MAX_AGE,
                         help="[s] oldest distance_angle paired with a cmd_vel (default %(default)s)")
-    parser.add_argument("--camera-offset", type=float, nargs=2, default=(0.0, 0.0),
+    parser.add_argument("--camera-offset", type=float, nargs=2, default=CAMERA_OFFSET,
                         metavar=("DX", "DY"),
                         help="[m] camera position in base_link, for the detector check")
     args = parser.parse_args(argv)

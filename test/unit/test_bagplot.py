@@ -97,7 +97,7 @@ class Bag:
 # Tag pose in world (see bagplot.R_WORLD_TAG), height 0.1 m.
 T_WORLD_TAG = np.eye(4)
 T_WORLD_TAG[:3, :3] = bagplot.R_WORLD_TAG
-T_WORLD_TAG[2, 3] = 0.1
+T_WORLD_TAG[:3, 3] = (bagplot.TAG_XY[0], bagplot.TAG_XY[1], 0.1)  # tag centre in world
 CAMERA_OFFSET = (0.10, 0.02)  # [m] camera in base_link of the synthetic run
 
 
@@ -257,11 +257,13 @@ def test_phase_switches():
 # --- geometry -----------------------------------------------------------------------------
 
 def test_camera_position_from_a_hand_computed_marker():
-    # Camera (body frame, yaw 0) at world (-1, 0.2, 0.1); the tag at the world origin. The tag
-    # is then at (1, -0.2, -0.1) in the camera frame, rotated like R_WORLD_TAG.
+    # Camera (body frame, yaw 0) 1 m in front of the tag centre and 0.2 m to its left (world
+    # +y), 0.1 m lower. The tag is then at (1, -0.2, -0.1) in the camera frame, rotated like
+    # R_WORLD_TAG, and the camera at world (tag_x - 1, 0.2).
     q = geometry.matrix_to_quaternion(bagplot.R_WORLD_TAG)
     x, y = bagplot.camera_xy_from_marker((1.0, -0.2, -0.1), q)
-    assert (x, y) == (pytest.approx(-1.0, abs=POSITION_TOL), pytest.approx(0.2, abs=POSITION_TOL))
+    assert (x, y) == (pytest.approx(bagplot.TAG_XY[0] - 1.0, abs=POSITION_TOL),
+                      pytest.approx(0.2, abs=POSITION_TOL))
 
 
 @pytest.mark.parametrize("optical", [False, True])
