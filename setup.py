@@ -2,5 +2,5 @@
 from setuptools import setup
 from catkin_pkg.python_setup import generate_distutils_setup
 
-setup(**generate_distutils_setup(packages=["autocharge", "autocharge.ros", "autocharge.sim"],
+setup(**generate_distutils_setup(packages=["autocharge", "autocharge.ros", "autocharge.sim", "autocharge.rosserial"],
                                  package_dir={"": "src"}))
