@@ -5,6 +5,9 @@ The tag's edge length [m] (ar_track_alvar's ``marker_size``, in [cm] there) is t
 outer black square; a white quiet zone of ``margin_cells`` cells surrounds it so the detector
 finds the square's edge against any background.
 """
+import struct
+import zlib
+
 import cv2
 import numpy as np
 
@@ -48,3 +51,112 @@ def tag_corners(size):
     y up, z out of the face, origin at the centre), in cv2.aruco's order TL, TR, BR, BL."""
     h = size / 2.0
     return np.array([[-h, h, 0.0], [h, h, 0.0], [h, -h, 0.0], [-h, -h, 0.0]])
+
+
+# --- printable files (scripts/make_tag) -----------------------------------------------------
+# Each file is exactly the picture: black square of ``size`` [m] plus the white margin, so it
+# prints at physical size with "actual size" / 100 % scaling.
+
+METRES_PER_INCH = 0.0254
+POINTS_PER_METRE = 72.0 / METRES_PER_INCH   # PDF user space unit: 1/72 inch
+
+
+def tag_cells(name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, margin_cells=1):
+    """Boolean grid of the picture, one entry per cell (True = black), margin included."""
+    img, _ = tag_bitmap(name, marker_id, cell_px=1, margin_cells=margin_cells)
+    return img < 128
+
+
+def _black_runs(grid):
+    """(row, first column, length) of each horizontal run of black cells."""
+    runs = []
+    for r, row in enumerate(grid):
+        c = 0
+        while c < len(row):
+            if row[c]:
+                start = c
+                while c < len(row) and row[c]:
+                    c += 1
+                runs.append((r, start, c - start))
+            else:
+                c += 1
+    return runs
+
+
+def png_bytes(name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, size=DEFAULT_SIZE, margin_cells=1,
+              dpi=600.0):
+    """PNG of the picture at about ``dpi`` with a pHYs chunk (pixels per metre) that makes
+    it print at ``physical_size(size)``: whole pixels per cell, the density set to match."""
+    cell = size / cells(name)                                       # [m]
+    cell_px = max(1, int(round(cell / METRES_PER_INCH * dpi)))
+    img, _ = tag_bitmap(name, marker_id, cell_px=cell_px, margin_cells=margin_cells)
+    ok, buf = cv2.imencode(".png", img)
+    if not ok:
+        raise ValueError("PNG encoding failed")
+    data = buf.tobytes()
+    ppm = int(round(cell_px / cell))                                # [px/m]
+    body = b"pHYs" + struct.pack(">IIB", ppm, ppm, 1)               # unit 1: metre
+    chunk = struct.pack(">I", 9) + body + struct.pack(">I", zlib.crc32(body) & 0xFFFFFFFF)
+    end_of_ihdr = 8 + 8 + 13 + 4                                    # signature + IHDR chunk
+    return data[:end_of_ihdr] + chunk + data[end_of_ihdr:]
+
+
+def svg_text(name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, size=DEFAULT_SIZE, margin_cells=1):
+    """SVG of the picture in millimetres (width/height in mm, one user unit = 1 mm)."""
+    grid = tag_cells(name, marker_id, margin_cells)
+    cell = size * 1e3 / cells(name)                                 # [mm]
+    total = grid.shape[0] * cell                                    # [mm]
+    out = ['<?xml version="1.0" encoding="UTF-8"?>',
+           '<svg xmlns="http://www.w3.org/2000/svg" width="%.4fmm" height="%.4fmm" '
+           'viewBox="0 0 %.4f %.4f" shape-rendering="crispEdges">' % (total, total, total, total),
+           '<title>%s id %d, black square %.1f mm</title>' % (name, marker_id, size * 1e3),
+           '<rect x="0" y="0" width="%.4f" height="%.4f" fill="#ffffff"/>' % (total, total)]
+    out += ['<rect x="%.4f" y="%.4f" width="%.4f" height="%.4f" fill="#000000"/>'
+            % (c * cell, r * cell, n * cell, cell) for r, c, n in _black_runs(grid)]
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def pdf_bytes(name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, size=DEFAULT_SIZE, margin_cells=1):
+    """One-page PDF whose page is the picture, sizes in points (1/72 inch)."""
+    grid = tag_cells(name, marker_id, margin_cells)
+    n = grid.shape[0]
+    cell = size * POINTS_PER_METRE / cells(name)                    # [pt]
+    total = n * cell                                                # [pt]
+    # PDF's y axis points up: grid row r spans y = (n - 1 - r) .. (n - r) cells
+    rects = ["%.4f %.4f %.4f %.4f re" % (c * cell, (n - 1 - r) * cell, k * cell, cell)
+             for r, c, k in _black_runs(grid)]
+    stream = ("0 g\n" + "\n".join(rects) + "\nf\n").encode("ascii")
+    objects = [
+        b"<< /Type /Catalog /Pages 2 0 R >>",
+        b"<< /Type /Pages /Kids [3 0 R] /Count 1 >>",
+        ("<< /Type /Page /Parent 2 0 R /MediaBox [0 0 %.4f %.4f] /Resources << >> "
+         "/Contents 4 0 R >>" % (total, total)).encode("ascii"),
+        b"<< /Length %d >>\nstream\n" % len(stream) + stream + b"endstream",
+        ("<< /Title (%s id %d, black square %.1f mm) /Creator (autocharge make_tag) >>"
+         % (name, marker_id, size * 1e3)).encode("ascii")]
+    out = bytearray(b"%PDF-1.4\n")
+    offsets = []
+    for i, body in enumerate(objects, 1):
+        offsets.append(len(out))
+        out += b"%d 0 obj\n" % i + body + b"\nendobj\n"
+    xref = len(out)
+    out += b"xref\n0 %d\n0000000000 65535 f \n" % (len(objects) + 1)
+    out += b"".join(b"%010d 00000 n \n" % o for o in offsets)
+    out += (b"trailer\n<< /Size %d /Root 1 0 R /Info 5 0 R >>\nstartxref\n%d\n%%%%EOF\n"
+            % (len(objects) + 1, xref))
+    return bytes(out)
+
+
+def write_printable(out, name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, size=DEFAULT_SIZE,
+                    margin_cells=1, dpi=600.0):
+    """Write ``out``.png, ``out``.svg and ``out``.pdf of the tag; returns their paths."""
+    paths = [out + ext for ext in (".png", ".svg", ".pdf")]
+    # make all three first: a bad argument leaves no half-written files
+    contents = [png_bytes(name, marker_id, size, margin_cells, dpi),
+                svg_text(name, marker_id, size, margin_cells).encode("utf-8"),
+                pdf_bytes(name, marker_id, size, margin_cells)]
+    for path, data in zip(paths, contents):
+        with open(path, "wb") as f:
+            f.write(data)
+    return paths

@@ -1,0 +1,195 @@
+"""tag_detector node: camera images -> ar_pose_marker, like ar_track_alvar's
+``individualMarkersNoKinect`` (thesis 4.2.1), on autocharge.detection.TagDetector.
+
+Subscribes ``camera_image`` (sensor_msgs/Image) and ``camera_info`` (sensor_msgs/CameraInfo).
+Publishes for every processed frame ``ar_pose_marker`` (autocharge/AlvarMarkers, stamp of the
+image, poses in ``~output_frame``; an empty list when no tag is seen), tf
+``<image frame> -> ar_marker_<id>`` and ``visualization_marker`` (visualization_msgs/Marker, a
+thin box of the tag's size per tag).
+
+A tag whose pose is ambiguous (autocharge.detection: the two IPPE solutions differ and cannot
+be told apart) is left out, unless ``~publish_ambiguous``: then it is in ar_pose_marker with
+confidence 0 (its position is good, its rotation may be mirrored), drawn amber, and not on tf.
+"""
+import dataclasses
+
+import cv2
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from sensor_msgs.msg import CameraInfo, Image
+from visualization_msgs.msg import Marker
+
+from autocharge import tag_image
+from autocharge.config import ConfigError, check
+from autocharge.detection import DetectionInputError, DetectorConfig, TagDetector
+from autocharge.msg import AlvarMarker, AlvarMarkers
+from autocharge.ros import params
+from autocharge.ros.conversions import image_to_numpy, matrix_to_pose, matrix_to_transform, \
+    transform_to_matrix
+
+# distortion models solvePnP understands (an empty one means none)
+_DISTORTION_MODELS = ("", "plumb_bob", "rational_polynomial")
+_BGR_ENCODINGS = ("bgr8", "bgra8")
+
+
+@dataclasses.dataclass
+class DetectorParams:
+    """The node's private parameters: ar_track_alvar's names and units, plus the gates of
+    autocharge.detection (config/detector.yaml documents each)."""
+    marker_size: float = 15.0            # [cm] edge of the black square (ar_track_alvar unit)
+    output_frame: str = ""               # frame of the published poses; "" = the image's frame
+    max_frequency: float = 30.0          # [Hz] frames closer together (by stamp) are dropped
+    max_new_marker_error: float = 0.35   # [-] -> DetectorConfig.max_border_error_rate
+    max_track_error: float = 0.4         # [-] -> DetectorConfig.max_ambiguity
+    dictionary: str = tag_image.DEFAULT_DICTIONARY  # cv2.aruco dictionary name
+    max_reprojection_error: float = 1.5  # [px] RMS corner reprojection error gate
+    corner_noise: float = 0.1            # [px] floor of the ambiguity ratio
+    max_flip_angle: float = 0.15         # [rad] IPPE solutions closer than this agree
+    min_side: float = 20.0               # [px] smaller tags need agreeing IPPE solutions
+    publish_ambiguous: bool = False      # also publish ambiguous poses, with confidence 0
+    tf_timeout: float = 0.1              # [s] wait for image frame -> output_frame in tf
+
+    def __post_init__(self):
+        self.max_frequency = check("max_frequency", self.max_frequency, 0.0, low_open=True)
+        self.tf_timeout = check("tf_timeout", self.tf_timeout, 0.0)
+        if not isinstance(self.publish_ambiguous, bool):
+            raise ConfigError("parameter publish_ambiguous=%r is not a bool"
+                              % (self.publish_ambiguous,))
+        self.output_frame = str(self.output_frame).lstrip("/")
+        self.detector = DetectorConfig(
+            marker_size=check("marker_size", self.marker_size, 0.0, low_open=True) / 100.0,
+            dictionary=self.dictionary,
+            max_reprojection_error=self.max_reprojection_error,
+            max_ambiguity=check("max_track_error", self.max_track_error, 0.0, 1.0),
+            corner_noise=self.corner_noise,
+            max_flip_angle=self.max_flip_angle,
+            min_side=self.min_side,
+            max_border_error_rate=check("max_new_marker_error", self.max_new_marker_error,
+                                        0.0, 1.0))
+
+
+def camera_from_info(info):
+    """(K 3x3, D, width, height) of a CameraInfo; ValueError when it cannot be used."""
+    k = np.asarray(info.K, dtype=float).reshape(3, 3)
+    if not np.all(np.isfinite(k)) or k[0, 0] <= 0 or k[1, 1] <= 0:
+        raise ValueError("camera_info K=%s is not calibrated" % (list(info.K),))
+    if info.D and info.distortion_model not in _DISTORTION_MODELS:
+        raise ValueError("camera_info distortion model %r not supported (plumb_bob, "
+                         "rational_polynomial)" % (info.distortion_model,))
+    return k, np.asarray(info.D, dtype=float), info.width, info.height
+
+
+class DetectorNode:
+    def __init__(self):
+        self.cfg = params.load(DetectorParams)
+        self.detector = TagDetector(self.cfg.detector)
+        self.size = self.cfg.detector.marker_size  # [m]
+        self.period = 1.0 / self.cfg.max_frequency  # [s]
+        self.camera = None         # (K, D, width, height) of the latest camera_info
+        self.last_stamp = None     # [s] stamp of the last processed frame
+        self.seen_ids = set()
+        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_pub = tf2_ros.TransformBroadcaster()
+        self.pub = rospy.Publisher("ar_pose_marker", AlvarMarkers, queue_size=5)
+        self.viz_pub = rospy.Publisher("visualization_marker", Marker, queue_size=5)
+        rospy.Subscriber("camera_info", CameraInfo, self.on_info, queue_size=1)
+        # large buff_size: with queue_size=1 rospy otherwise keeps serving old, queued images
+        rospy.Subscriber("camera_image", Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+
+    def on_info(self, info):
+        try:
+            self.camera = camera_from_info(info)
+        except ValueError as e:
+            self.camera = None
+            rospy.logwarn_throttle(5.0, "tag_detector: %s" % e)
+
+    def on_image(self, msg):
+        t = msg.header.stamp.to_sec()
+        # 5 % slack so a camera at exactly max_frequency is not halved by stamp jitter;
+        # a stamp going backwards (sim or bag restart) is processed
+        if self.last_stamp is not None and 0.0 <= t - self.last_stamp < 0.95 * self.period:
+            return
+        if self.camera is None:
+            rospy.logwarn_throttle(5.0, "tag_detector: no usable camera_info yet, image dropped")
+            return
+        frame = msg.header.frame_id.lstrip("/")
+        k, d, width, height = self.camera
+        if not frame:
+            rospy.logwarn_throttle(5.0, "tag_detector: image without frame_id, dropped")
+            return
+        if (width, height) != (msg.width, msg.height) and width and height:
+            rospy.logwarn_throttle(5.0, "tag_detector: image %dx%d but camera_info %dx%d, dropped"
+                                   % (msg.width, msg.height, width, height))
+            return
+        try:
+            image = image_to_numpy(msg)
+            color = "bgr" if msg.encoding in _BGR_ENCODINGS else "rgb"
+            detections = self.detector.detect(image, k, d, color=color)
+        except (ValueError, DetectionInputError, cv2.error) as e:
+            rospy.logwarn_throttle(5.0, "tag_detector: bad image: %s" % e)
+            return
+        if self.last_stamp is None:
+            rospy.loginfo("tag_detector: processing %dx%d %s images in frame %s, poses in %s",
+                          msg.width, msg.height, msg.encoding, frame,
+                          self.cfg.output_frame or frame)
+        self.last_stamp = t
+        self.publish(msg.header.stamp, frame, detections)
+
+    def publish(self, stamp, frame, detections):
+        out_frame = self.cfg.output_frame or frame
+        out = AlvarMarkers()
+        out.header.stamp, out.header.frame_id = stamp, out_frame
+        used = []
+        for det in detections:
+            if det.ok or (self.cfg.publish_ambiguous and det.ambiguous):
+                used.append(det)
+            elif det.ambiguous:  # expected far away or seen square-on: not a fault
+                rospy.logdebug("tag_detector: tag %d withheld: %s", det.id, det.reason)
+            else:
+                rospy.logwarn_throttle(5.0, "tag_detector: tag %d without pose: %s"
+                                       % (det.id, det.reason))
+        t_out_cam = np.eye(4)
+        if used and out_frame != frame:
+            try:
+                t_out_cam = transform_to_matrix(self.tf_buffer.lookup_transform(
+                    out_frame, frame, stamp, rospy.Duration(self.cfg.tf_timeout)).transform)
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                    tf2_ros.ExtrapolationException) as e:
+                rospy.logwarn_throttle(5.0, "tag_detector: no tf %s -> %s at the image stamp, "
+                                       "markers dropped: %s" % (frame, out_frame, e))
+                used = []
+        transforms = []
+        for det in used:
+            marker = AlvarMarker(id=det.id, confidence=det.confidence if det.ok else 0)
+            marker.header = out.header
+            marker.pose = PoseStamped(header=out.header,
+                                      pose=matrix_to_pose(t_out_cam @ det.T_best))
+            out.markers.append(marker)
+            if det.ok:  # tf has no confidence field: an ambiguous rotation stays off it
+                tf = TransformStamped(transform=matrix_to_transform(det.T_best))
+                tf.header.stamp, tf.header.frame_id = stamp, frame
+                tf.child_frame_id = "ar_marker_%d" % det.id
+                transforms.append(tf)
+            self.viz_pub.publish(self.box(det, stamp, frame))
+            if det.id not in self.seen_ids:
+                self.seen_ids.add(det.id)
+                rospy.loginfo("tag_detector: tag %d first seen at %.2f m (%.0f px, confidence %d)",
+                              det.id, float(np.linalg.norm(det.T_best[:3, 3])), det.side,
+                              marker.confidence)
+        if transforms:
+            self.tf_pub.sendTransform(transforms)
+        self.pub.publish(out)
+
+    def box(self, det, stamp, frame):
+        """rviz marker: a thin box of the tag's size on the tag, green (amber if ambiguous)."""
+        m = Marker(ns="ar_markers", id=det.id, type=Marker.CUBE, action=Marker.ADD,
+                   pose=matrix_to_pose(det.T_best), lifetime=rospy.Duration(1.0))
+        m.header.stamp, m.header.frame_id = stamp, frame
+        m.scale.x = m.scale.y = self.size
+        m.scale.z = 0.05 * self.size
+        m.color.r, m.color.g, m.color.b, m.color.a = (0.1, 0.8, 0.1, 0.8) if det.ok \
+            else (1.0, 0.6, 0.0, 0.8)
+        return m

@@ -1,0 +1,328 @@
+"""TagDetector on synthetic images of known pose (no roscore).
+
+Each image is made like a camera would see the tag: the tag's outline corners are projected
+with a pinhole K at 4x the resolution, the tag bitmap is warped there (cv2.warpPerspective)
+and the result shrunk with INTER_AREA (anti-aliased edges, as rendered frames have), plus a
+little seeded noise. The camera is the simulation's: 640x480, 60 deg horizontal FOV.
+"""
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from autocharge import tag_image
+from autocharge.config import ConfigError
+from autocharge.detection import DetectionInputError, DetectorConfig, TagDetector
+
+WIDTH, HEIGHT = 640, 480                     # [px]
+FX = 554.26                                  # [px] 60 deg horizontal FOV at 640 px
+K = np.array([[FX, 0.0, 320.0], [0.0, FX, 239.0], [0.0, 0.0, 1.0]])
+SIZE = 0.15                                  # [m] black square
+SUPERSAMPLE = 4
+
+# Tolerances, from the measured spread on such images (see the report in the README)
+POSITION_TOL_FRACTION = 0.015   # [-] of the distance: 1.5 cm at 1 m
+POSITION_TOL_MIN = 0.003        # [m]
+YAW_TOL = math.radians(2.0)     # [rad]
+CORNER_TOL = 0.5                # [px]
+
+
+def tag_pose(distance, yaw, lateral=0.0, height=0.0):
+    """T_optical_tag of a tag centred at (lateral [m] right, height [m] up, distance [m] ahead),
+    turned by yaw [rad] about its own y (up) axis; yaw 0 faces the camera squarely."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    t = np.eye(4)
+    # tag x = optical x, tag y (up) = optical -y, tag z (towards the camera) = optical -z
+    t[:3, :3] = np.diag([1.0, -1.0, -1.0]) @ np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    t[:3, 3] = (lateral, -height, distance)
+    return t
+
+
+def project(t_optical_tag, points, k=K):
+    """Pixel coordinates of tag-frame points [m] (pinhole, no distortion)."""
+    p = (t_optical_tag[:3, :3] @ np.asarray(points).T).T + t_optical_tag[:3, 3]
+    uv = (k @ p.T).T
+    return uv[:, :2] / uv[:, 2:]
+
+
+def render(tags, background=128, noise=2.0, seed=0, k=K):
+    """uint8 gray image of the given [(T_optical_tag, id)] tags (DICT_APRILTAG_36h11, SIZE)."""
+    ss = SUPERSAMPLE
+    k_big = k.copy()
+    k_big[:2] *= ss
+    k_big[:2, 2] += (ss - 1) / 2.0   # pixel centres: big pixel j is small pixel (j + 0.5)/ss - 0.5
+    big = np.full((HEIGHT * ss, WIDTH * ss), background, np.uint8)
+    for t, marker_id in tags:
+        bitmap, _ = tag_image.tag_bitmap(tag_image.DEFAULT_DICTIONARY, marker_id, cell_px=32)
+        n = bitmap.shape[0]
+        h = tag_image.physical_size(SIZE) / 2.0   # the whole picture, margin included
+        outline = project(t, [[-h, h, 0], [h, h, 0], [h, -h, 0], [-h, -h, 0]], k_big)
+        src = np.array([[-0.5, -0.5], [n - 0.5, -0.5], [n - 0.5, n - 0.5], [-0.5, n - 0.5]])
+        hom = cv2.getPerspectiveTransform(src.astype(np.float32), outline.astype(np.float32))
+        warped = cv2.warpPerspective(bitmap, hom, big.shape[::-1], flags=cv2.INTER_LINEAR)
+        mask = cv2.warpPerspective(np.full_like(bitmap, 255), hom, big.shape[::-1])
+        big = np.where(mask > 127, warped, big)
+    img = cv2.resize(big, (WIDTH, HEIGHT), interpolation=cv2.INTER_AREA).astype(float)
+    img += np.random.default_rng(seed).normal(0.0, noise, img.shape)
+    return np.clip(img + 0.5, 0, 255).astype(np.uint8)
+
+
+def yaw_of(t_optical_tag):
+    """Yaw [rad] of the tag about its up axis, as tag_pose defines it (from the tag normal)."""
+    n = t_optical_tag[:3, 2]
+    return math.atan2(n[0], -n[2])
+
+
+def position_tol(distance):
+    return max(POSITION_TOL_MIN, POSITION_TOL_FRACTION * distance)
+
+
+@pytest.fixture(scope="module")
+def detector():
+    return TagDetector(DetectorConfig(marker_size=SIZE))
+
+
+# (distance [m], yaw [deg], lateral [m]): near, far, turned both ways, off-centre
+POSES = [(0.5, 0.0, 0.0), (0.8, 25.0, -0.1), (1.0, -30.0, 0.15), (1.5, 40.0, 0.3),
+         (1.5, -15.0, -0.4), (2.0, 30.0, 0.2)]
+
+
+@pytest.mark.parametrize("distance,yaw_deg,lateral", POSES)
+def test_pose_of_known_tag(detector, distance, yaw_deg, lateral):
+    truth = tag_pose(distance, math.radians(yaw_deg), lateral)
+    dets = detector.detect(render([(truth, 0)]), K)
+    assert [d.id for d in dets] == [0]
+    det = dets[0]
+    assert det.ok, det.reason
+    t = det.T_optical_tag
+    assert np.linalg.norm(t[:3, 3] - truth[:3, 3]) < position_tol(distance)
+    assert abs(yaw_of(t) - math.radians(yaw_deg)) < YAW_TOL
+    assert np.allclose(t[:3, :3].T @ t[:3, :3], np.eye(3), atol=1e-9)
+    assert 0 < det.confidence <= 100
+    assert det.reprojection_error < 0.5
+
+
+def test_head_on_tag_gives_the_ar_track_alvar_frame(detector):
+    # 1 m straight ahead, facing the camera: tag x = optical x (right), tag y = optical -y (up),
+    # tag z = optical -z (out of the face, towards the camera)
+    det = detector.detect(render([(tag_pose(1.0, 0.0), 0)], noise=0.0), K)[0]
+    assert det.ok, det.reason
+    t = det.T_optical_tag
+    assert np.allclose(t[:3, 3], [0.0, 0.0, 1.0], atol=position_tol(1.0))
+    assert np.allclose(t[:3, :3], np.diag([1.0, -1.0, -1.0]), atol=0.03)
+
+
+def test_corners_in_tag_frame_order(detector):
+    truth = tag_pose(1.0, math.radians(20.0), 0.1)
+    det = detector.detect(render([(truth, 0)]), K)[0]
+    expected = project(truth, tag_image.tag_corners(SIZE))   # TL, TR, BR, BL
+    assert np.max(np.linalg.norm(det.corners - expected, axis=1)) < CORNER_TOL
+    assert det.side == pytest.approx(np.min(np.linalg.norm(
+        expected - np.roll(expected, -1, axis=0), axis=1)), abs=2 * CORNER_TOL)
+
+
+def test_two_tags_sorted_by_id(detector):
+    left, right = tag_pose(1.2, 0.3, -0.3), tag_pose(1.0, -0.2, 0.25)
+    dets = detector.detect(render([(right, 7), (left, 3)]), K)
+    assert [d.id for d in dets] == [3, 7]
+    assert np.linalg.norm(dets[0].T_optical_tag[:3, 3] - left[:3, 3]) < position_tol(1.2)
+    assert np.linalg.norm(dets[1].T_optical_tag[:3, 3] - right[:3, 3]) < position_tol(1.0)
+
+
+def test_colour_and_16_bit_inputs_give_the_gray_result(detector):
+    gray = render([(tag_pose(1.0, 0.4, 0.1), 0)])
+    ref = detector.detect(gray, K)[0].T_optical_tag
+    rgb = np.dstack([gray, gray, gray])
+    rgba = np.dstack([gray, gray, gray, np.full_like(gray, 255)])
+    for image, color in [(rgb, "rgb"), (rgb, "bgr"), (rgba, "rgb"), (rgba, "bgr"),
+                         (gray.astype(np.uint16) * 257, "rgb"), (gray / 255.0, "rgb")]:
+        det = detector.detect(image, K, color=color)[0]
+        assert np.allclose(det.T_optical_tag, ref, atol=1e-3)
+
+
+def test_lens_distortion_is_used():
+    # barrel distortion: render the ideal image, then move every pixel where the lens puts it
+    dist = np.array([-0.25, 0.08, 0.0, 0.0, 0.0])
+    truth = tag_pose(1.0, math.radians(-25.0), -0.25)
+    ideal = render([(truth, 0)]).astype(np.float32)
+    grid = np.stack(np.meshgrid(np.arange(WIDTH), np.arange(HEIGHT)), -1).reshape(-1, 1, 2)
+    undist = cv2.undistortPoints(grid.astype(np.float32), K, dist, P=K).reshape(HEIGHT, WIDTH, 2)
+    image = cv2.remap(ideal, undist[..., 0], undist[..., 1], cv2.INTER_LINEAR).astype(np.uint8)
+    detector = TagDetector(DetectorConfig(marker_size=SIZE))
+    with_d = detector.detect(image, K, dist)[0].T_optical_tag
+    without_d = detector.detect(image, K)[0].T_best
+    err_with = np.linalg.norm(with_d[:3, 3] - truth[:3, 3])
+    assert err_with < position_tol(1.0)
+    assert abs(yaw_of(with_d) - math.radians(-25.0)) < YAW_TOL
+    # the distortion matters here: ignoring it would be clearly worse
+    assert np.linalg.norm(without_d[:3, 3] - truth[:3, 3]) > 2 * err_with
+
+
+# --- ambiguity guard --------------------------------------------------------------------
+
+def test_mirror_ambiguous_tag_is_withheld(detector):
+    # A tag drawn as an exact rectangle (an affine image: no perspective at all) fits a tag
+    # turned +30 deg and one turned -30 deg equally well: IPPE's two solutions reproject the
+    # same, so no pose may be given out. Height 60 px = a 0.15 m tag at f*0.15/60 = 1.39 m.
+    bitmap, side_px = tag_image.tag_bitmap(cell_px=32)
+    scale = 60.0 / side_px
+    affine = np.array([[scale * math.cos(math.radians(30.0)), 0, 300], [0, scale, 200]])
+    image = cv2.warpAffine(bitmap, affine, (WIDTH, HEIGHT), borderValue=128)
+    dets = detector.detect(image, K)
+    assert len(dets) == 1
+    det = dets[0]
+    assert not det.ok and det.ambiguous and det.T_optical_tag is None
+    assert "ambiguous" in det.reason
+    assert det.flip_angle > math.radians(40.0)      # the two solutions are ~60 deg apart
+    assert det.ambiguity > 0.9
+    # the position is still good: both solutions agree on it
+    assert det.T_best[2, 3] == pytest.approx(FX * SIZE / 60.0, rel=0.03)
+
+
+def test_small_turned_tag_is_withheld(detector):
+    # 4 m away and turned 35 deg: about 15 px wide, under min_side, its solutions differ
+    truth = tag_pose(4.0, math.radians(35.0), 0.3)
+    det = detector.detect(render([(truth, 0)]), K)[0]
+    assert det.side < detector.config.min_side
+    assert det.ambiguous and not det.ok and det.T_optical_tag is None
+    assert np.linalg.norm(det.T_best[:3, 3] - truth[:3, 3]) < 0.05 * 4.0
+
+
+def test_small_head_on_tag_is_kept(detector):
+    # small but seen square-on: both IPPE solutions agree, so there is nothing to mix up
+    truth = tag_pose(4.5, 0.0, 0.0)
+    det = detector.detect(render([(truth, 0)], noise=0.0), K)[0]
+    assert det.side < detector.config.min_side
+    assert det.flip_angle <= detector.config.max_flip_angle
+    assert det.ok, det.reason
+    assert np.linalg.norm(det.T_optical_tag[:3, 3] - truth[:3, 3]) < 0.05 * 4.5
+
+
+def test_ambiguity_gate_is_a_parameter():
+    # the same ambiguous rectangle passes when the gate is opened completely
+    bitmap, side_px = tag_image.tag_bitmap(cell_px=32)
+    scale = 60.0 / side_px
+    affine = np.array([[scale * math.cos(math.radians(30.0)), 0, 300], [0, scale, 200]])
+    image = cv2.warpAffine(bitmap, affine, (WIDTH, HEIGHT), borderValue=128)
+    det = TagDetector(DetectorConfig(max_ambiguity=1.0)).detect(image, K)[0]
+    assert det.ok and not det.ambiguous
+
+
+def test_head_on_centred_tag_where_ippe_square_gives_nan(detector):
+    # Corners cv2.aruco found in a simulated frame (robot 1 m straight in front of the tag):
+    # exactly symmetric about the principal point (320, 239). solvePnP IPPE_SQUARE "succeeds"
+    # with NaN here (opencv 5.1); the detector must still give the pose, which is hand-checked:
+    # straight ahead at z = f * size / side = 554.2547 * 0.15 / 90.8295 = 0.91532 m.
+    f = 320.0 / math.tan(1.0472 / 2.0)   # [px] the simulation's camera, to the last bit
+    k = np.array([[f, 0.0, 320.0], [0.0, f, 239.0], [0.0, 0.0, 1.0]])
+    corners = np.array([[274.5852355957031, 193.58522033691406],
+                        [365.4147644042969, 193.58522033691406],
+                        [365.4147644042969, 284.4147644042969],
+                        [274.5852355957031, 284.4147644042969]])
+    obj = tag_image.tag_corners(SIZE)
+    assert not np.all(np.isfinite(cv2.solvePnPGeneric(
+        obj, corners, k, None, flags=cv2.SOLVEPNP_IPPE_SQUARE)[3]))   # the pitfall is real
+    det = detector.pose_from_corners(0, corners, k)
+    assert det.ok, det.reason
+    assert np.allclose(det.T_optical_tag[:3, 3], [0.0, 0.0, 0.91532], atol=1e-4)
+    assert np.allclose(det.T_optical_tag[:3, :3], np.diag([1.0, -1.0, -1.0]), atol=1e-3)
+
+
+def test_non_finite_corners_are_rejected(detector):
+    corners = project(tag_pose(1.0, 0.0), tag_image.tag_corners(SIZE))
+    corners[1, 0] = np.nan
+    det = detector.pose_from_corners(0, corners, K)
+    assert not det.ok and det.T_best is None
+    assert "finite" in det.reason
+
+
+def test_reprojection_gate(detector):
+    # corners that no square can produce (one corner pulled 15 px out)
+    truth = tag_pose(1.0, 0.2)
+    corners = project(truth, tag_image.tag_corners(SIZE))
+    corners[2] += (15.0, 10.0)
+    det = detector.pose_from_corners(0, corners, K)
+    assert not det.ok and not det.ambiguous
+    assert det.reprojection_error > detector.config.max_reprojection_error
+    assert "reprojection" in det.reason
+
+
+# --- bad input ----------------------------------------------------------------------------
+
+def test_garbage_images_give_no_detection(detector):
+    rng = np.random.default_rng(3)
+    assert detector.detect(rng.integers(0, 256, (HEIGHT, WIDTH), dtype=np.uint8), K) == []
+    assert detector.detect(np.zeros((HEIGHT, WIDTH), np.uint8), K) == []
+    assert detector.detect(np.full((HEIGHT, WIDTH, 3), 255, np.uint8), K) == []
+    assert detector.detect(np.zeros((2, 2), np.uint8), K) == []
+
+
+@pytest.mark.parametrize("image", [
+    None, np.zeros((0, 0), np.uint8), np.zeros(100, np.uint8), np.zeros((10, 10, 5), np.uint8),
+    np.full((HEIGHT, WIDTH), np.nan), np.full((HEIGHT, WIDTH), np.inf, np.float32),
+    np.zeros((HEIGHT, WIDTH), np.int32), np.zeros((HEIGHT, WIDTH), bool)])
+def test_unusable_images_raise_a_clear_error(detector, image):
+    with pytest.raises(DetectionInputError):
+        detector.detect(image, K)
+
+
+@pytest.mark.parametrize("k,d", [
+    (np.zeros((3, 3)), None), (np.full((3, 3), np.nan), None), (np.eye(2), None),
+    (K, [0.1, np.nan, 0, 0, 0]), (K, [0.1, 0.2, 0.3])])
+def test_unusable_camera_models_raise_a_clear_error(detector, k, d):
+    image = render([(tag_pose(1.0, 0.0), 0)])
+    with pytest.raises(DetectionInputError):
+        detector.detect(image, k, d)
+
+
+def test_bad_configuration_is_refused():
+    with pytest.raises(ConfigError):
+        DetectorConfig(marker_size=0.0)
+    with pytest.raises(ConfigError):
+        DetectorConfig(marker_size=float("nan"))
+    with pytest.raises(ConfigError):
+        DetectorConfig(dictionary="DICT_NO_SUCH")
+    with pytest.raises(ConfigError):
+        DetectorConfig(max_ambiguity=1.5)
+
+
+def test_other_dictionary():
+    cfg = DetectorConfig(marker_size=SIZE, dictionary="DICT_4X4_50")
+    bitmap, side_px = tag_image.tag_bitmap("DICT_4X4_50", 5, cell_px=20, margin_cells=2)
+    image = np.full((HEIGHT, WIDTH), 128, np.uint8)
+    image[100:100 + bitmap.shape[0], 200:200 + bitmap.shape[1]] = bitmap
+    dets = TagDetector(cfg).detect(image, K)
+    assert [d.id for d in dets] == [5]
+    # the 36h11 detector does not see it
+    assert TagDetector().detect(image, K) == []
+
+
+# --- the node's parameters and camera model (ROS layer, no roscore needed) -----------------
+
+def test_node_parameters_map_onto_the_detector():
+    from autocharge.ros.detector_node import DetectorParams
+    p = DetectorParams(marker_size=16, max_new_marker_error=0.1, max_track_error=0.25,
+                       output_frame="/camera_link")
+    assert p.detector.marker_size == pytest.approx(0.16)          # [cm] -> [m]
+    assert p.detector.max_border_error_rate == pytest.approx(0.1)
+    assert p.detector.max_ambiguity == pytest.approx(0.25)
+    assert p.output_frame == "camera_link"                         # tf2 frames have no "/"
+    for bad in ({"marker_size": 0}, {"max_frequency": 0.0}, {"publish_ambiguous": "yes"},
+                {"dictionary": "DICT_NONE"}, {"max_track_error": 2.0}):
+        with pytest.raises(ConfigError):
+            DetectorParams(**bad)
+
+
+def test_camera_info_checks():
+    from sensor_msgs.msg import CameraInfo
+    from autocharge.ros.detector_node import camera_from_info
+    info = CameraInfo(width=WIDTH, height=HEIGHT, distortion_model="plumb_bob", D=[0.0] * 5,
+                      K=K.ravel().tolist())
+    k, d, w, h = camera_from_info(info)
+    assert np.array_equal(k, K) and (w, h) == (WIDTH, HEIGHT) and d.size == 5
+    with pytest.raises(ValueError):
+        camera_from_info(CameraInfo(width=WIDTH, height=HEIGHT))   # uncalibrated: K all 0
+    with pytest.raises(ValueError):
+        camera_from_info(CameraInfo(width=WIDTH, height=HEIGHT, distortion_model="equidistant",
+                                    D=[0.1, 0, 0, 0], K=K.ravel().tolist()))
