@@ -11,13 +11,16 @@
   <arg name="cmd_vel" default="cmd_vel" doc="geometry_msgs/Twist topic the docking node commands"/>
   <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
 
-  <node pkg="autocharge" type="tag_detector" name="tag_detector" output="screen">
-    <rosparam command="load" file="$(find autocharge)/config/detector.yaml"/>
-    <param name="marker_size" value="$(arg marker_size)"/>
-    <param name="output_frame" value="$(arg output_frame)"/>
-    <remap from="camera_image" to="$(arg camera_image)"/>
-    <remap from="camera_info" to="$(arg camera_info)"/>
-  </node>
+  <!-- Ambiguous poses (IPPE's two solutions indistinguishable, far away) are published with
+       confidence 0: their position is good, their rotation may be mirrored. distance_angle uses
+       only the position unless orientation_source is "tag", and then drops them. -->
+  <include file="$(find autocharge)/launch/includes/detector.launch.xml">
+    <arg name="camera_image" value="$(arg camera_image)"/>
+    <arg name="camera_info" value="$(arg camera_info)"/>
+    <arg name="output_frame" value="$(arg output_frame)"/>
+    <arg name="marker_size" value="$(arg marker_size)"/>
+    <arg name="publish_ambiguous" value="true"/>
+  </include>
 
   <node pkg="autocharge" type="distance_angle" name="distance_angle" output="screen">
     <rosparam command="load" file="$(find autocharge)/config/distance_angle.yaml"/>

@@ -49,6 +49,10 @@ class DistanceAngleNode:
         marker = next((m for m in msg.markers if m.id == self.cfg.marker_id), None)
         if marker is None:
             return
+        if marker.confidence == 0 and self.extractor.config.orientation_source == "tag":
+            # the detector could not tell the pose from its mirror image: rotation unusable
+            rospy.logwarn_throttle(5.0, "distance_angle: ambiguous tag rotation, frame skipped")
+            return
         stamp = marker.header.stamp if not marker.header.stamp.is_zero() else msg.header.stamp
         frame = marker.pose.header.frame_id or msg.header.frame_id
         try:
