@@ -1,0 +1,78 @@
+# pybullet_bridge: the simulated robot, station and camera (in place of Gazebo's
+# gazebo_ros_diff_drive and gazebo_ros_camera plugins; names keep their meaning).
+# robot_urdf and station_urdf (file paths) are set by launch/includes/sim.launch.xml.
+
+# --- world and pacing ---
+# open pybullet's own window instead of running headless (p.DIRECT). Default false.
+gui: false
+# [Hz] fixed physics steps per simulated second. Default 240.
+physics_rate: 240.0
+# [-] target real-time factor: 1.0 real time, N = N x real time, 0 = as fast as possible.
+# With lockstep it is an upper limit. Default 1.0.
+pace: 1.0
+# after each camera frame, sim time waits for the next cmd_vel (load-independent runs); only
+# while something subscribes to camera/image_raw. Default false.
+lockstep: false
+# [s] wall clock: a lockstep wait gives up after this and sim time goes on. Default 1.0.
+lockstep_timeout: 1.0
+# [Hz] sim time: odom, tf, joint_states and ground truth (also at every frame's stamp). Default 50.
+update_rate: 50.0
+
+# --- start pose of base_link in world (the station's tag is at x = -0.04, facing -x) ---
+# [m] Default -2.5.
+start_x: -2.5
+# [m] Default 0.0.
+start_y: 0.0
+# [rad] 0 faces the station. Default 0.0.
+start_yaw: 0.0
+
+# --- differential drive (gazebo_ros_diff_drive) ---
+# [m] wheel centre to centre, as urdf/robot.urdf. Default 0.14.
+wheel_separation: 0.14
+# [m] as urdf/robot.urdf. Default 0.065.
+wheel_diameter: 0.065
+# [N m] maximum torque of each wheel motor. Default 1.0.
+wheel_torque: 1.0
+# [m/s^2] limit on the change of each wheel's rim speed; 0 = no limit. Default 1.0.
+wheel_acceleration: 1.0
+# [s] sim time after the last cmd_vel when the wheels stop. Default 0.5.
+cmd_timeout: 0.5
+# odometry published on odom: "world" (true pose; world -> odom is identity) or "encoder"
+# (integrated wheel angles from the start pose; world -> odom is the start pose). Default world.
+odometry_source: world
+# frame of odom and parent of the odom tf. Default odom.
+odometry_frame: odom
+# robot frame, child of odom and of ground_truth/odom. Default base_link.
+robot_base_frame: base_link
+# fixed world frame (ground_truth/odom, static tf parent). Default world.
+world_frame: world
+# frame of the station on the floor below the tag (static tf world -> station). Default station.
+station_frame: station
+
+# --- camera (gazebo_ros_camera), TinyRenderer without shadows ---
+# [Hz] sim time. Default 10.
+camera_rate: 10.0
+# [px] Default 640.
+camera_width: 640
+# [px] Default 480.
+camera_height: 480
+# [rad] horizontal field of view (60 deg). Default 1.0472.
+camera_horizontal_fov: 1.0472
+# [m] near clip plane. Default 0.02.
+camera_near_clip: 0.02
+# [m] far clip plane. Default 10.0.
+camera_far_clip: 10.0
+# gaussian pixel noise stddev on the 0..1 intensity scale (per channel, as Gazebo). Default 0.0.
+camera_noise_stddev: 0.0
+# seed of the pixel-noise generator. Default 0.
+seed: 0
+# frame_id of camera/image_raw and camera/camera_info. Default camera_link_optical.
+camera_frame: camera_link_optical
+
+# --- the station's tag (ar_track_alvar's marker_size is this in [cm]) ---
+# [m] edge of the black square. Default 0.15.
+tag_size: 0.15
+# marker id. Default 0.
+tag_id: 0
+# cv2.aruco dictionary. Default DICT_APRILTAG_36h11.
+tag_dictionary: DICT_APRILTAG_36h11

@@ -1,0 +1,46 @@
+<?xml version="1.0"?>
+<!-- The simulation: the pybullet bridge (robot, station, camera, /clock), robot_state_publisher
+     on urdf/robot.urdf (robot_description) and a second one on urdf/station.urdf
+     (station_description, for rviz: station -> wall, station -> tag). Sets /use_sim_time:
+     the bridge owns the clock. Topics are relative: include it inside a <group ns=...> to
+     namespace them. -->
+<launch>
+  <arg name="start_x" default="-2.5" doc="[m] start x of base_link in world (the tag is at x = -0.04, facing -x)"/>
+  <arg name="start_y" default="0.0" doc="[m] start y of base_link in world"/>
+  <arg name="start_yaw" default="0.0" doc="[rad] start heading in world (0 faces the tag)"/>
+  <arg name="gui" default="false" doc="open pybullet's own window"/>
+  <arg name="lockstep" default="true" doc="sim time waits for a cmd_vel after each camera frame"/>
+  <arg name="lockstep_timeout" default="1.0" doc="[s] wall clock a lockstep wait lasts at most"/>
+  <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
+  <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
+  <arg name="odometry_source" default="world" doc="odom from the true pose (world) or integrated wheels (encoder)"/>
+  <arg name="seed" default="0" doc="seed of the camera noise"/>
+  <arg name="sim_config" default="$(find autocharge)/config/sim.yaml" doc="bridge parameters (YAML)"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <param name="robot_description" textfile="$(find autocharge)/urdf/robot.urdf"/>
+  <param name="station_description" textfile="$(find autocharge)/urdf/station.urdf"/>
+
+  <node pkg="autocharge" type="pybullet_bridge" name="pybullet_bridge" output="screen" required="true">
+    <rosparam command="load" file="$(arg sim_config)"/>
+    <param name="robot_urdf" value="$(find autocharge)/urdf/robot.urdf"/>
+    <param name="station_urdf" value="$(find autocharge)/urdf/station.urdf"/>
+    <param name="start_x" value="$(arg start_x)"/>
+    <param name="start_y" value="$(arg start_y)"/>
+    <param name="start_yaw" value="$(arg start_yaw)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
+    <param name="pace" value="$(arg pace)"/>
+    <param name="camera_noise_stddev" value="$(arg camera_noise_stddev)"/>
+    <param name="odometry_source" value="$(arg odometry_source)"/>
+    <param name="seed" value="$(arg seed)"/>
+  </node>
+
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="station_state_publisher">
+    <remap from="robot_description" to="station_description"/>
+    <remap from="joint_states" to="station_joint_states"/>
+  </node>
+</launch>

@@ -1,0 +1,285 @@
+"""pybullet bridge node: the simulated robot, station and camera on ROS topics, in place of
+Gazebo with gazebo_ros_diff_drive and gazebo_ros_camera (thesis 4.1.2, 4.1.3).
+
+It owns sim time: it steps autocharge.sim.world.World at ``~physics_rate`` and publishes
+``/clock``, so every node runs on sim time (the launch sets /use_sim_time). With ``~lockstep``
+sim time stops after each camera frame until the pipeline answers with a ``cmd_vel`` (or
+``~lockstep_timeout`` of wall clock passes), so results do not depend on the machine's load;
+frames nobody subscribes to are not waited for.
+
+Subscribes  cmd_vel (geometry_msgs/Twist): linear.x [m/s], angular.z [rad/s]
+Publishes   /clock (rosgraph_msgs/Clock) every physics step
+            odom (nav_msgs/Odometry) ~odometry_frame -> ~robot_base_frame, twist in the child
+            tf ~odometry_frame -> ~robot_base_frame; tf_static world -> station, world -> odom
+            joint_states (sensor_msgs/JointState) wheel angles [rad] and speeds [rad/s]
+            ground_truth/odom (nav_msgs/Odometry) world -> base_link
+            ground_truth/contact (std_msgs/Bool) true while the robot touches station or wall
+            camera/image_raw (sensor_msgs/Image, rgb8), camera/camera_info (sensor_msgs/CameraInfo)
+The state topics go out at ``~update_rate`` and at the stamp of every camera frame, before it.
+"""
+import dataclasses
+import threading
+import time
+import warnings
+
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import TransformStamped, Twist
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_msgs.msg import Bool
+from tf2_msgs.msg import TFMessage
+
+from autocharge import geometry, kinematics
+from autocharge.config import ConfigError, check
+from autocharge.ros import params
+from autocharge.ros.conversions import matrix_to_pose, matrix_to_transform, numpy_to_image
+from autocharge.sim.pacing import Pacer
+from autocharge.sim.world import STATION_X, STATION_YAW, World, WorldConfig
+
+# Odometry covariance, as gazebo_ros_diff_drive fills it: (x, y, z, roll, pitch, yaw) diagonal
+# [m^2, rad^2]; z, roll and pitch are not observed by a planar robot (huge variance).
+ODOM_COVARIANCE_DIAGONAL = (1e-5, 1e-5, 1e12, 1e12, 1e12, 1e-3)
+GEOMETRY_MISMATCH = 0.001  # [m] wheel parameters further than this from the URDF are warned of
+WARN_PERIOD = 5.0          # [s] throttle of repeated warnings
+
+
+@dataclasses.dataclass
+class BridgeConfig(WorldConfig):
+    """World parameters plus the ROS side: rates, frames, pacing and lockstep."""
+    update_rate: float = 50.0           # [Hz] odom, tf, joint_states, ground truth
+    camera_rate: float = 10.0           # [Hz] camera frames (sim time)
+    odometry_source: str = "world"      # "world" (true pose) or "encoder" (wheel integration)
+    odometry_frame: str = "odom"
+    robot_base_frame: str = "base_link"
+    world_frame: str = "world"
+    station_frame: str = "station"
+    camera_frame: str = "camera_link_optical"  # frame_id of the images
+    pace: float = 1.0                   # [-] target real-time factor, 0 = as fast as possible
+    lockstep: bool = False              # wait for a cmd_vel after each camera frame
+    lockstep_timeout: float = 1.0       # [s] wall clock: give up waiting and go on
+
+    def __post_init__(self):
+        super().__post_init__()
+        self.update_rate = check("update_rate", self.update_rate, 0.0, self.physics_rate,
+                                 low_open=True)
+        self.camera_rate = check("camera_rate", self.camera_rate, 0.0, self.physics_rate,
+                                 low_open=True)
+        if self.odometry_source not in ("world", "encoder"):
+            raise ConfigError("parameter odometry_source=%r must be world or encoder"
+                              % (self.odometry_source,))
+        for name in ("odometry_frame", "robot_base_frame", "world_frame", "station_frame",
+                     "camera_frame"):
+            if not isinstance(getattr(self, name), str) or not getattr(self, name):
+                raise ConfigError("parameter %s=%r is not a frame name"
+                                  % (name, getattr(self, name)))
+        self.pace = check("pace", self.pace, 0.0, 1000.0)
+        if not isinstance(self.lockstep, bool):
+            raise ConfigError("parameter lockstep=%r is not true/false" % (self.lockstep,))
+        self.lockstep_timeout = check("lockstep_timeout", self.lockstep_timeout, 0.0, 60.0,
+                                      low_open=True)
+
+
+def sec_to_stamp(t):
+    """float seconds -> rospy.Time, rounded to the nanosecond (from_sec truncates: a frame at
+    21.2 s would be stamped 21.199999999)."""
+    return rospy.Time(0, int(round(t * 1e9)))
+
+
+def _sync_publisher(topic, msg_class):
+    """A publisher that writes in the caller's thread (no queue_size). rospy's queued publisher
+    hands each message to a writer thread: about 0.4 ms a message to four subscribers, against
+    0.02-0.04 ms written directly; at 240 /clock messages per sim second that matters. It also
+    keeps the order: /clock, then the state, then the image."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # rospy warns when queue_size is left out
+        return rospy.Publisher(topic, msg_class)
+
+
+def _covariance():
+    c = [0.0] * 36
+    for i, v in enumerate(ODOM_COVARIANCE_DIAGONAL):
+        c[7 * i] = v
+    return c
+
+
+class BridgeNode:
+    """Steps the world and publishes it; ``spin()`` runs until shutdown."""
+
+    def __init__(self):
+        self.cfg = cfg = params.load(BridgeConfig)
+        self.world = World(cfg)
+        sep, diameter = self.world.urdf_wheel_geometry()
+        if (abs(sep - cfg.wheel_separation) > GEOMETRY_MISMATCH
+                or abs(diameter - cfg.wheel_diameter) > GEOMETRY_MISMATCH):
+            rospy.logwarn("pybullet_bridge: wheel_separation %.4f m / wheel_diameter %.4f m differ "
+                          "from the URDF's %.4f m / %.4f m: commands and encoder odometry will be "
+                          "off", cfg.wheel_separation, cfg.wheel_diameter, sep, diameter)
+        self._lock = threading.Lock()
+        self._pending = None                # (v, w) received, not yet given to the world
+        self._answered = threading.Event()  # lockstep: a cmd_vel arrived after the frame
+        self._stopping = False
+        self._last_stamp = None             # [s] sim time the state topics last went out
+        self._contact = False
+        self._first_cmd = True
+        self._covariance = _covariance()
+
+        self.clock_pub = _sync_publisher("/clock", Clock)
+        self.odom_pub = _sync_publisher("odom", Odometry)
+        self.joint_pub = _sync_publisher("joint_states", JointState)
+        self.truth_pub = _sync_publisher("ground_truth/odom", Odometry)
+        self.contact_pub = _sync_publisher("ground_truth/contact", Bool)
+        self.image_pub = _sync_publisher("camera/image_raw", Image)
+        self.info_pub = _sync_publisher("camera/camera_info", CameraInfo)
+        self.tf_pub = _sync_publisher("/tf", TFMessage)  # what tf2_ros's broadcaster does
+        self.tf_static = tf2_ros.StaticTransformBroadcaster()
+        self.camera_info = self._camera_info()
+        rospy.on_shutdown(self._on_shutdown)
+        self.cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1)
+        rospy.loginfo("pybullet_bridge: world ready, robot at (%.3f m, %.3f m, %.3f rad), camera "
+                      "%dx%d at %.1f Hz, odometry from %s, lockstep %s, pace %g",
+                      cfg.start_x, cfg.start_y, cfg.start_yaw, cfg.camera_width, cfg.camera_height,
+                      cfg.camera_rate, cfg.odometry_source, cfg.lockstep, cfg.pace)
+
+    # ---- input ----------------------------------------------------------------------------
+    def _on_cmd(self, msg):
+        v, w = msg.linear.x, msg.angular.z
+        self._answered.set()  # any message answers a frame, even one that is then ignored
+        if not geometry.all_finite(v, w):
+            rospy.logwarn_throttle(WARN_PERIOD, "pybullet_bridge: received NaN/inf in cmd_vel "
+                                   "(%r, %r): ignored" % (v, w))
+            return
+        with self._lock:
+            self._pending = (v, w)
+
+    def _on_shutdown(self):
+        self._stopping = True
+        self._answered.set()  # wake a lockstep wait
+
+    # ---- main loop ------------------------------------------------------------------------
+    def spin(self):
+        cfg, world = self.cfg, self.world
+        pacer = Pacer(cfg.pace)
+        half = 0.5 * world.dt  # events are due when sim time is within half a step of them
+        next_update, next_camera = 0.0, 0.0
+        try:
+            self._publish_static()
+            while not (self._stopping or rospy.is_shutdown()):
+                t = world.time
+                self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+                if t >= next_camera - half:
+                    next_camera += 1.0 / cfg.camera_rate
+                    self._publish_state(t)
+                    self._publish_frame(t)  # with lockstep: returns once answered
+                if t >= next_update - half:
+                    next_update += 1.0 / cfg.update_rate
+                    self._publish_state(t)
+                with self._lock:
+                    pending, self._pending = self._pending, None
+                if pending is not None:
+                    world.set_command(*pending)
+                    if self._first_cmd:
+                        rospy.loginfo("pybullet_bridge: first cmd_vel at t=%.3f s", t)
+                        self._first_cmd = False
+                world.step()
+                delay = pacer.update(world.time, time.monotonic())
+                if delay > 0.0:
+                    time.sleep(delay)
+        except rospy.ROSException:
+            if not (self._stopping or rospy.is_shutdown()):
+                raise  # a publisher closed by the shutdown is not an error
+        finally:
+            world.stop()
+            world.close()
+            rospy.loginfo("pybullet_bridge: wheels stopped, pybullet disconnected at t=%.3f s",
+                          world.time)
+
+    def _publish_frame(self, t):
+        stamp = sec_to_stamp(t)
+        image = numpy_to_image(self.world.render(), "rgb8", stamp, self.cfg.camera_frame)
+        self.camera_info.header.stamp = stamp
+        self._answered.clear()  # only a cmd_vel from now on answers this frame
+        self.info_pub.publish(self.camera_info)  # first: a detector has it when the image comes
+        self.image_pub.publish(image)
+        # nobody sees the frame (the pipeline is not up yet): nobody can answer it
+        waiting = self.cfg.lockstep and self.image_pub.get_num_connections() > 0
+        if waiting and not self._answered.wait(self.cfg.lockstep_timeout):
+            if not self._stopping:
+                rospy.logwarn_throttle(WARN_PERIOD, "pybullet_bridge: no cmd_vel within %.1f s of "
+                                       "the frame at t=%.3f s: sim time goes on (lockstep)"
+                                       % (self.cfg.lockstep_timeout, t))
+
+    # ---- output ---------------------------------------------------------------------------
+    def _publish_static(self):
+        cfg = self.cfg
+        station = geometry.planar_transform(STATION_X, 0.0, STATION_YAW)
+        odom = (geometry.planar_transform(cfg.start_x, cfg.start_y, cfg.start_yaw)
+                if cfg.odometry_source == "encoder" else np.eye(4))
+        self.tf_static.sendTransform([self._tf(0.0, cfg.world_frame, cfg.station_frame, station),
+                                      self._tf(0.0, cfg.world_frame, cfg.odometry_frame, odom)])
+
+    def _publish_state(self, t):
+        if self._last_stamp == t:  # once per stamp: tf2 rejects repeated stamps
+            return
+        self._last_stamp = t
+        cfg, world = self.cfg, self.world
+        stamp = sec_to_stamp(t)
+        (ql, qr), (wl, wr) = world.wheel_states()
+        truth = world.base_pose()
+        lin, ang = world.base_twist()
+        if cfg.odometry_source == "encoder":
+            o = world.odometry
+            odom_pose = geometry.transform((o.x, o.y, world.radius),
+                                           geometry.quaternion_from_yaw(o.yaw))
+            v, w = kinematics.body_twist(wl, wr, cfg.wheel_separation, world.radius)
+            odom_lin, odom_ang = (v, 0.0, 0.0), (0.0, 0.0, w)
+        else:
+            odom_pose, odom_lin, odom_ang = truth, lin, ang
+        self.tf_pub.publish(TFMessage([self._tf(t, cfg.odometry_frame, cfg.robot_base_frame,
+                                                odom_pose)]))
+        self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, odom_pose, odom_lin,
+                                             odom_ang, self._covariance))
+        self.truth_pub.publish(self._odometry(stamp, cfg.world_frame, truth, lin, ang, [0.0] * 36))
+        js = JointState(name=["left_wheel_joint", "right_wheel_joint"], position=[ql, qr],
+                        velocity=[wl, wr])
+        js.header.stamp = stamp
+        self.joint_pub.publish(js)
+        contact = world.in_contact()
+        if contact != self._contact:
+            rospy.loginfo("pybullet_bridge: robot %s the station at t=%.3f s",
+                          "touches" if contact else "no longer touches", t)
+            self._contact = contact
+        self.contact_pub.publish(Bool(data=contact))
+
+    def _odometry(self, stamp, frame, pose, lin, ang, covariance):
+        msg = Odometry()
+        msg.header.stamp = stamp
+        msg.header.frame_id = frame
+        msg.child_frame_id = self.cfg.robot_base_frame
+        msg.pose.pose = matrix_to_pose(pose)
+        msg.pose.covariance = covariance
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = lin
+        msg.twist.twist.angular.x, msg.twist.twist.angular.y, msg.twist.twist.angular.z = ang
+        msg.twist.covariance = covariance
+        return msg
+
+    @staticmethod
+    def _tf(t, parent, child, matrix):
+        msg = TransformStamped()
+        msg.header.stamp = sec_to_stamp(t)
+        msg.header.frame_id = parent
+        msg.child_frame_id = child
+        msg.transform = matrix_to_transform(matrix)
+        return msg
+
+    def _camera_info(self):
+        cfg, k = self.cfg, self.world.K
+        info = CameraInfo(width=cfg.camera_width, height=cfg.camera_height,
+                          distortion_model="plumb_bob", D=[0.0] * 5)
+        info.header.frame_id = cfg.camera_frame
+        info.K = [float(v) for v in k.flatten()]
+        info.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        info.P = [k[0, 0], 0.0, k[0, 2], 0.0, 0.0, k[1, 1], k[1, 2], 0.0, 0.0, 0.0, 1.0, 0.0]
+        return info

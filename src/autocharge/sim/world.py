@@ -1,0 +1,381 @@
+"""The simulated world in pybullet: floor, wall, charging station with its tag, and the robot
+with a velocity-controlled differential drive and a pinhole camera. No ROS here: the bridge
+node (autocharge.ros.bridge_node) publishes what this class computes.
+
+It stands in for Gazebo's gazebo_ros_diff_drive and gazebo_ros_camera plugins (thesis 4.1.2,
+4.1.3); parameters keep their meaning. World frame ``world``, z up, the wall is the plane x = 0,
+the station's front face at x = -0.04 (see urdf/station.urdf). Time is the simulation's own, in
+float seconds: ``step()`` advances it by one fixed physics step.
+"""
+import dataclasses
+import math
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+
+import cv2
+import numpy as np
+import pybullet as p
+
+from autocharge import geometry, kinematics, tag_image
+from autocharge.config import ConfigError, check
+from autocharge.sim.tag_mesh import write_tag_mesh
+
+STATION_X = -0.04   # [m] world x of the station's front face (and of its `station` frame)
+STATION_YAW = math.pi  # [rad] station x axis = the tag's outward normal = world -x
+TAG_LINK = "tag"    # link of station.urdf whose mesh is the tag picture
+GRAVITY = 9.81      # [m/s^2]
+FLOOR_FRICTION = 1.0
+WHEEL_FRICTION = 1.0  # rubber on floor; the caster gets 0 (it must not drag)
+# [m] torsional (scrub) friction of a tyre's contact: without it the robot's yaw creeps at rest
+# (about 0.2 mrad/s); it costs 3 mN m of torque when turning
+WHEEL_SPINNING_FRICTION = 0.001
+
+
+@dataclasses.dataclass
+class WorldConfig:
+    """Parameters of the simulated world; names and meaning as Gazebo's plugins."""
+    robot_urdf: str = ""                # path of urdf/robot.urdf
+    station_urdf: str = ""              # path of urdf/station.urdf
+    gui: bool = False                   # pybullet's own window instead of p.DIRECT
+    physics_rate: float = 240.0         # [Hz] fixed physics steps per simulated second
+    start_x: float = -2.5               # [m] start of base_link in world
+    start_y: float = 0.0                # [m]
+    start_yaw: float = 0.0              # [rad] 0 faces the station (+x)
+    wheel_separation: float = 0.14      # [m] wheel centre to centre (as the URDF)
+    wheel_diameter: float = 0.065       # [m] (as the URDF)
+    wheel_torque: float = 1.0           # [N m] maximum torque of each wheel's motor
+    wheel_acceleration: float = 1.0     # [m/s^2] limit on each wheel's rim-speed change, 0 = none
+    cmd_timeout: float = 0.5            # [s] sim time after the last command the wheels stop
+    camera_width: int = 640             # [px]
+    camera_height: int = 480            # [px]
+    camera_horizontal_fov: float = 1.0472  # [rad] 60 deg
+    camera_near_clip: float = 0.02      # [m]
+    camera_far_clip: float = 10.0       # [m]
+    camera_noise_stddev: float = 0.0    # gaussian pixel noise on the 0..1 intensity scale
+    tag_size: float = tag_image.DEFAULT_SIZE       # [m] edge of the tag's black square
+    tag_id: int = tag_image.DEFAULT_ID              # marker id on the station
+    tag_dictionary: str = tag_image.DEFAULT_DICTIONARY
+    seed: int = 0                       # seed of the pixel-noise generator
+
+    def __post_init__(self):
+        for name in ("robot_urdf", "station_urdf"):
+            path = getattr(self, name)
+            if not isinstance(path, str) or not os.path.isfile(path):
+                raise ConfigError("parameter %s=%r is not a file" % (name, path))
+        for name in ("gui",):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError("parameter %s=%r is not true/false" % (name, getattr(self, name)))
+        self.physics_rate = check("physics_rate", self.physics_rate, 10.0, 10000.0)
+        self.start_x = check("start_x", self.start_x, -20.0, STATION_X - 0.1)
+        self.start_y = check("start_y", self.start_y, -20.0, 20.0)
+        self.start_yaw = geometry.wrap_angle(check("start_yaw", self.start_yaw))
+        self.wheel_separation = check("wheel_separation", self.wheel_separation, 0.0, 2.0,
+                                      low_open=True)
+        self.wheel_diameter = check("wheel_diameter", self.wheel_diameter, 0.0, 1.0, low_open=True)
+        self.wheel_torque = check("wheel_torque", self.wheel_torque, 0.0, 1000.0, low_open=True)
+        self.wheel_acceleration = check("wheel_acceleration", self.wheel_acceleration, 0.0, 1000.0)
+        self.cmd_timeout = check("cmd_timeout", self.cmd_timeout, 0.0, 3600.0, low_open=True)
+        self.camera_width = _integer("camera_width", self.camera_width, 16, 4096)
+        self.camera_height = _integer("camera_height", self.camera_height, 16, 4096)
+        self.camera_horizontal_fov = check("camera_horizontal_fov", self.camera_horizontal_fov,
+                                           0.01, 3.0)
+        self.camera_near_clip = check("camera_near_clip", self.camera_near_clip, 0.0, 1.0,
+                                      low_open=True)
+        self.camera_far_clip = check("camera_far_clip", self.camera_far_clip,
+                                     self.camera_near_clip, 1000.0, low_open=True)
+        self.camera_noise_stddev = check("camera_noise_stddev", self.camera_noise_stddev, 0.0, 1.0)
+        self.tag_size = check("tag_size", self.tag_size, 0.01, 0.25)
+        self.tag_id = _integer("tag_id", self.tag_id, 0, 100000)
+        try:
+            tag_image.tag_bitmap(str(self.tag_dictionary), self.tag_id, cell_px=1)
+        except ValueError as e:
+            raise ConfigError("parameter tag_dictionary/tag_id: %s" % (e,))
+        self.seed = _integer("seed", self.seed, 0, 2 ** 32 - 1)
+
+
+def _integer(name, value, low, high):
+    if isinstance(value, bool) or not float(check(name, value, low, high)).is_integer():
+        raise ConfigError("parameter %s=%r is not an integer" % (name, value))
+    return int(value)
+
+
+def camera_matrix(width, height, horizontal_fov):
+    """3x3 intrinsics K [px] of pybullet's TinyRenderer image for this camera.
+
+    Square pixels: fx = fy = (w / 2) / tan(hfov / 2); principal point as TinyRenderer renders
+    it, measured (test/sim/test_camera.py): cx = w / 2, cy = h / 2 - 1.
+    """
+    f = (width / 2.0) / math.tan(horizontal_fov / 2.0)
+    return np.array([[f, 0.0, width / 2.0], [0.0, f, height / 2.0 - 1.0], [0.0, 0.0, 1.0]])
+
+
+def vertical_fov(width, height, horizontal_fov):
+    """Vertical field of view [rad] of the same pinhole (pybullet's FOV argument is vertical)."""
+    return 2.0 * math.atan(math.tan(horizontal_fov / 2.0) * height / width)
+
+
+class WheelOdometry:
+    """Pose in the odometry frame integrated from wheel angle increments (the role of Gazebo's
+    ``odometryEncoder``; thesis 5.4.2 with the exact-arc step, kinematics.body_twist).
+
+    x, y [m], yaw [rad]: starts at zero; ``update`` takes the wheel joint angles [rad].
+    """
+
+    def __init__(self, separation, radius):
+        self.separation = separation  # [m]
+        self.radius = radius          # [m]
+        self.x = self.y = self.yaw = 0.0
+        self._last = None             # (left, right) [rad] of the previous update
+
+    def update(self, left_angle, right_angle):
+        if self._last is not None:
+            # body_twist on angle increments gives the step's distance [m] and turn [rad]
+            ds, dth = kinematics.body_twist(left_angle - self._last[0], right_angle - self._last[1],
+                                            self.separation, self.radius)
+            chord = ds * (math.sin(dth / 2.0) / (dth / 2.0) if abs(dth) > 1e-9 else 1.0)
+            self.x += chord * math.cos(self.yaw + dth / 2.0)
+            self.y += chord * math.sin(self.yaw + dth / 2.0)
+            self.yaw = geometry.wrap_angle(self.yaw + dth)
+        self._last = (left_angle, right_angle)
+
+
+class World:
+    """pybullet world with the robot and the station. ``step()`` is the update."""
+
+    def __init__(self, cfg, mesh_dir=None):
+        """cfg: WorldConfig. mesh_dir: where the tag mesh is written (default: a fresh temporary
+        directory, removed by close())."""
+        self.cfg = cfg
+        self.dt = 1.0 / cfg.physics_rate          # [s] physics step
+        self.steps = 0                            # physics steps done
+        self.radius = cfg.wheel_diameter / 2.0    # [m]
+        self._cmd = (0.0, 0.0)                    # (v [m/s], w [rad/s]) last command
+        self._cmd_time = None                     # [s] sim time of the last command
+        self._rim = [0.0, 0.0]                    # [m/s] commanded left/right rim speeds
+        self._rng = np.random.default_rng(cfg.seed)
+        self._tmp = None
+        if mesh_dir is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix="autocharge_sim_")
+            mesh_dir = self._tmp.name
+        self._client = p.connect(p.GUI if cfg.gui else p.DIRECT)
+        if self._client < 0:
+            self._client = None
+            self.close()
+            raise RuntimeError("pybullet could not connect (%s)" % ("GUI" if cfg.gui else "DIRECT"))
+        try:
+            self._build(mesh_dir)
+        except Exception:
+            self.close()
+            raise
+
+    # ---- set-up -------------------------------------------------------------------------
+    def _build(self, mesh_dir):
+        cfg, c = self.cfg, self._client
+        p.setGravity(0, 0, -GRAVITY, physicsClientId=c)
+        p.setTimeStep(self.dt, physicsClientId=c)
+        if cfg.gui:
+            p.configureDebugVisualizer(p.COV_ENABLE_SHADOWS, 0, physicsClientId=c)
+        floor_col = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
+        floor_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[10, 10, 0.001],
+                                        visualFramePosition=[0, 0, -0.001],
+                                        rgbaColor=[0.45, 0.45, 0.45, 1], physicsClientId=c)
+        self.floor = p.createMultiBody(0, floor_col, floor_vis, physicsClientId=c)
+        p.changeDynamics(self.floor, -1, lateralFriction=FLOOR_FRICTION, physicsClientId=c)
+
+        station_urdf = self._station_with_tag(mesh_dir)
+        self.station = p.loadURDF(station_urdf, basePosition=[STATION_X, 0, 0],
+                                  baseOrientation=geometry.quaternion_from_yaw(STATION_YAW),
+                                  useFixedBase=True, physicsClientId=c)
+        # base_link at axle height: the wheels (and the caster) just touch the floor
+        self.robot = p.loadURDF(cfg.robot_urdf, basePosition=[cfg.start_x, cfg.start_y,
+                                                              self.radius],
+                                baseOrientation=geometry.quaternion_from_yaw(cfg.start_yaw),
+                                flags=p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER,
+                                physicsClientId=c)
+        self._links = {"base_link": -1}
+        self._joints = {}
+        for j in range(p.getNumJoints(self.robot, physicsClientId=c)):
+            info = p.getJointInfo(self.robot, j, physicsClientId=c)
+            self._joints[info[1].decode()] = j
+            self._links[info[12].decode()] = j
+        for name in ("left_wheel_joint", "right_wheel_joint", "caster_joint",
+                     "camera_optical_joint"):
+            if name not in self._joints:
+                raise ConfigError("robot URDF %s has no joint %s" % (cfg.robot_urdf, name))
+        self.wheel_joints = (self._joints["left_wheel_joint"], self._joints["right_wheel_joint"])
+        for j in self.wheel_joints:
+            p.changeDynamics(self.robot, j, lateralFriction=WHEEL_FRICTION,
+                             spinningFriction=WHEEL_SPINNING_FRICTION,
+                             rollingFriction=0.0, physicsClientId=c)
+        p.changeDynamics(self.robot, self._joints["caster_joint"], lateralFriction=0.0,
+                         spinningFriction=0.0, rollingFriction=0.0, physicsClientId=c)
+        self._camera_link = self._joints["camera_optical_joint"]
+        # base_link's frame relative to the base's inertial frame (what pybullet reports)
+        dyn = p.getDynamicsInfo(self.robot, -1, physicsClientId=c)
+        self._t_com_base = geometry.invert(geometry.transform(dyn[3], dyn[4]))
+        self._apply_wheels()
+
+        w, h = cfg.camera_width, cfg.camera_height
+        self.K = camera_matrix(w, h, cfg.camera_horizontal_fov)
+        self._proj = p.computeProjectionMatrixFOV(
+            math.degrees(vertical_fov(w, h, cfg.camera_horizontal_fov)), w / float(h),
+            cfg.camera_near_clip, cfg.camera_far_clip, physicsClientId=c)
+        self.odometry = WheelOdometry(cfg.wheel_separation, self.radius)
+        self.odometry.update(*self.wheel_states()[0])
+
+    def _station_with_tag(self, mesh_dir):
+        """station.urdf with its tag link drawn from a freshly written mesh of the configured
+        dictionary, id and size (absolute path: pybullet cannot resolve package://)."""
+        cfg = self.cfg
+        obj = write_tag_mesh(mesh_dir, cfg.tag_dictionary, cfg.tag_id, cfg.tag_size)
+        tree = ET.parse(cfg.station_urdf)
+        found = False
+        for link in tree.getroot().iter("link"):
+            if link.get("name") == TAG_LINK:
+                for mesh in link.iter("mesh"):
+                    mesh.set("filename", obj)
+                    found = True
+        if not found:
+            raise ConfigError("station URDF %s has no mesh in link %r"
+                              % (cfg.station_urdf, TAG_LINK))
+        out = os.path.join(mesh_dir, "station.urdf")
+        tree.write(out)
+        return out
+
+    # ---- commands and the update ----------------------------------------------------------
+    @property
+    def client(self):
+        """pybullet physics client id (tests add their own bodies through it)."""
+        return self._client
+
+    @property
+    def time(self):
+        """[s] simulated time since the start."""
+        return self.steps * self.dt
+
+    def set_command(self, v, w):
+        """Body twist command: v [m/s] along base_link x, w [rad/s] about z, valid from now
+        for cmd_timeout. Raises ValueError (command ignored) for NaN/inf."""
+        if not geometry.all_finite(v, w):
+            raise ValueError("command v=%r w=%r is not finite" % (v, w))
+        self._cmd = (float(v), float(w))
+        self._cmd_time = self.time
+
+    def command_active(self):
+        """True while the last command is younger than cmd_timeout [s]."""
+        return self._cmd_time is not None and self.time - self._cmd_time < self.cfg.cmd_timeout
+
+    def step(self):
+        """Advance one physics step: wheel motors toward the command, physics, odometry."""
+        v, w = self._cmd if self.command_active() else (0.0, 0.0)
+        wl, wr = kinematics.wheel_speeds(v, w, self.cfg.wheel_separation, self.radius)
+        for i, target in enumerate((wl * self.radius, wr * self.radius)):
+            a = self.cfg.wheel_acceleration
+            if a > 0.0:  # gazebo_ros_diff_drive's wheel_acceleration: rim speed ramps at a
+                target = self._rim[i] + max(-a * self.dt, min(a * self.dt, target - self._rim[i]))
+            self._rim[i] = target
+        self._apply_wheels()
+        p.stepSimulation(physicsClientId=self._client)
+        self.steps += 1
+        self.odometry.update(*self.wheel_states()[0])
+
+    def _apply_wheels(self):
+        p.setJointMotorControlArray(self.robot, self.wheel_joints, p.VELOCITY_CONTROL,
+                                    targetVelocities=[r / self.radius for r in self._rim],
+                                    forces=[self.cfg.wheel_torque] * 2,
+                                    physicsClientId=self._client)
+
+    def stop(self):
+        """Drop the command and stop the wheel motors at once (shutdown)."""
+        self._cmd_time = None
+        self._rim = [0.0, 0.0]
+        self._apply_wheels()
+
+    # ---- state ----------------------------------------------------------------------------
+    def base_pose(self):
+        """T_world_base (4x4) of base_link's frame (not the inertial frame pybullet reports)."""
+        pos, orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=self._client)
+        return geometry.transform(pos, orn) @ self._t_com_base
+
+    def base_twist(self):
+        """(linear [m/s], angular [rad/s]) 3-vectors of base_link's origin, in base_link."""
+        lin, ang = p.getBaseVelocity(self.robot, physicsClientId=self._client)
+        pos, _ = p.getBasePositionAndOrientation(self.robot, physicsClientId=self._client)
+        t = self.base_pose()
+        lin = np.asarray(lin) + np.cross(ang, t[:3, 3] - np.asarray(pos))
+        return t[:3, :3].T @ lin, t[:3, :3].T @ np.asarray(ang)
+
+    def wheel_states(self):
+        """((left, right) angles [rad], (left, right) speeds [rad/s]) of the wheel joints."""
+        s = p.getJointStates(self.robot, self.wheel_joints, physicsClientId=self._client)
+        return (s[0][0], s[1][0]), (s[0][1], s[1][1])
+
+    def link_pose(self, name):
+        """T_world_link (4x4) of a robot link's URDF frame."""
+        if self._links[name] == -1:
+            return self.base_pose()
+        s = p.getLinkState(self.robot, self._links[name], computeForwardKinematics=True,
+                           physicsClientId=self._client)
+        return geometry.transform(s[4], s[5])
+
+    def camera_pose(self):
+        """T_world_optical (4x4) of camera_link_optical (z forward, x right, y down)."""
+        return self.link_pose("camera_link_optical")
+
+    def tag_pose(self):
+        """T_world_tag (4x4): tag centre, z out of the face, x right, y up."""
+        idx = [i for i in range(p.getNumJoints(self.station, physicsClientId=self._client))
+               if p.getJointInfo(self.station, i, physicsClientId=self._client)[12].decode()
+               == TAG_LINK][0]
+        s = p.getLinkState(self.station, idx, computeForwardKinematics=True,
+                           physicsClientId=self._client)
+        return geometry.transform(s[4], s[5])
+
+    def in_contact(self):
+        """True when any robot link touches the station or the wall (after the last step)."""
+        return len(p.getContactPoints(bodyA=self.robot, bodyB=self.station,
+                                      physicsClientId=self._client)) > 0
+
+    def urdf_wheel_geometry(self):
+        """(separation [m], diameter [m]) of the wheels as the robot URDF builds them, to check
+        the wheel_separation / wheel_diameter parameters against."""
+        c = self._client
+        y = [p.getJointInfo(self.robot, j, physicsClientId=c)[14][1] for j in self.wheel_joints]
+        shape = p.getCollisionShapeData(self.robot, self.wheel_joints[0], physicsClientId=c)[0]
+        # dimensions: sphere (radius, ...), cylinder (length, radius, ...)
+        radius = shape[3][0] if shape[2] == p.GEOM_SPHERE else shape[3][1]
+        return abs(y[0] - y[1]), 2.0 * radius
+
+    # ---- camera ---------------------------------------------------------------------------
+    def render(self):
+        """RGB uint8 image (H, W, 3) from camera_link_optical's current pose, with the
+        configured gaussian noise (Gazebo's meaning: stddev on the 0..1 scale, per channel)."""
+        cfg = self.cfg
+        # OpenGL camera looks along -z with y up: optical frame times diag(1, -1, -1)
+        t_world_gl = self.camera_pose() @ np.diag([1.0, -1.0, -1.0, 1.0])
+        view = geometry.invert(t_world_gl).T.flatten()  # column-major for pybullet
+        _, _, rgba, _, _ = p.getCameraImage(
+            cfg.camera_width, cfg.camera_height, viewMatrix=view, projectionMatrix=self._proj,
+            renderer=p.ER_TINY_RENDERER, shadow=0, flags=p.ER_NO_SEGMENTATION_MASK,
+            lightDirection=[-1.0, 0.3, 1.0], lightAmbientCoeff=0.6, lightDiffuseCoeff=0.4,
+            lightSpecularCoeff=0.0, physicsClientId=self._client)
+        rgba = np.asarray(rgba, dtype=np.uint8).reshape(cfg.camera_height, cfg.camera_width, 4)
+        rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # whole buffer at once: contiguous, fast
+        if cfg.camera_noise_stddev > 0.0:
+            noise = self._rng.standard_normal(rgb.shape, dtype=np.float32)
+            noisy = rgb + noise * np.float32(255.0 * cfg.camera_noise_stddev) + np.float32(0.5)
+            rgb = np.clip(noisy, 0, 255).astype(np.uint8)
+        return rgb
+
+    def close(self):
+        """Disconnect pybullet and remove the temporary mesh directory (idempotent)."""
+        if self._client is not None:
+            try:
+                p.disconnect(physicsClientId=self._client)
+            except p.error:
+                pass
+            self._client = None
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
