@@ -16,8 +16,20 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs)
 
-file(GLOB AUTOCHARGE_SCRIPTS ${PROJECT_SOURCE_DIR}/scripts/*)
-catkin_install_python(PROGRAMS ${AUTOCHARGE_SCRIPTS}
+catkin_install_python(PROGRAMS
+  scripts/benchmark
+  scripts/distance_angle
+  scripts/dock_monitor
+  scripts/docking
+  scripts/make_tag
+  scripts/motor_controller
+  scripts/odometry
+  scripts/plot_bag
+  scripts/pybullet_bridge
+  scripts/run_demo
+  scripts/serial_bridge
+  scripts/tag_detector
+  scripts/teleop_keyboard
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch msg rviz urdf
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -23,17 +23,21 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   python3-nav-msgs ros-sensor-msgs python3-sensor-msgs ros-visualization-msgs \
   python3-visualization-msgs ros-diagnostic-msgs python3-diagnostic-msgs ros-tf2-msgs \
   python3-tf2-msgs python3-rosgraph-msgs ros-rosgraph-msgs liburdfdom-tools \
-  libstd-msgs-dev libgeometry-msgs-dev python3-venv g++ cmake make
+  libstd-msgs-dev libgeometry-msgs-dev python3-venv g++ cmake make \
+  gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
 
 # Everything below runs inside the workspace environment.
 ENV := source $(WS)/devel/setup.bash && export PATH="$(VENV)/bin:$$PATH" ROS_HOME="$(OUT)/ros" \
        PYTHONDONTWRITEBYTECODE=1 &&
 
-.PHONY: setup apt venv ws demo test test-unit test-sim test-rostest rviz clean help
+.PHONY: setup apt venv ws demo test test-unit test-sim test-rostest bench firmware upload rviz clean help
 help:
 	@echo "make demo   set up, then dock once in the headless simulation (results in out/demo/)"
 	@echo "make test   set up, then run every test (unit, simulation, rostest)"
 	@echo "make setup  only the set-up: apt packages, venv, catkin workspace"
+	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=50; results in out/bench/)"
+	@echo "make firmware  build the Arduino UNO firmware and its simavr bench"
+	@echo "make upload PORT=/dev/ttyUSB0  flash the firmware with avrdude"
 	@echo "make rviz   install rviz (large; not needed for demo or test)"
 
 setup: apt venv ws
@@ -68,7 +72,17 @@ demo: setup
 	@mkdir -p $(OUT)
 	@$(ENV) python scripts/run_demo --out $(OUT)/demo
 
-test: setup test-unit test-sim test-rostest
+test: setup firmware test-unit test-sim test-rostest
+
+bench: setup
+	@$(ENV) python scripts/benchmark --out $(OUT)/bench $(BENCH_ARGS)
+
+firmware: apt
+	@$(MAKE) --no-print-directory -C firmware
+	@$(MAKE) --no-print-directory -C firmware/sim
+
+upload: apt
+	$(MAKE) -C firmware upload PORT=$(or $(PORT),/dev/ttyUSB0)
 
 test-unit: setup
 	@$(ENV) python -m pytest -q test/unit

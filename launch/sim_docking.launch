@@ -13,6 +13,9 @@
   <arg name="lockstep" default="true" doc="sim time waits for the pipeline's answer to each camera frame (load-independent results)"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
   <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
+  <arg name="camera_width" default="640" doc="[px] camera image width"/>
+  <arg name="camera_height" default="480" doc="[px] camera image height"/>
+  <arg name="seed" default="0" doc="seed of the camera noise"/>
   <arg name="result_file" default="" doc="JSON file the monitor writes the run's result to"/>
   <arg name="shutdown_on_result" default="false" doc="end the launch when the run has ended"/>
   <arg name="time_limit" default="120.0" doc="[s] sim time allowed for the docking"/>
@@ -28,6 +31,9 @@
     <arg name="lockstep" value="$(arg lockstep)"/>
     <arg name="pace" value="$(arg pace)"/>
     <arg name="camera_noise_stddev" value="$(arg camera_noise_stddev)"/>
+    <arg name="camera_width" value="$(arg camera_width)"/>
+    <arg name="camera_height" value="$(arg camera_height)"/>
+    <arg name="seed" value="$(arg seed)"/>
   </include>
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">

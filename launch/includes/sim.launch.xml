@@ -13,6 +13,8 @@
   <arg name="lockstep_timeout" default="1.0" doc="[s] wall clock a lockstep wait lasts at most"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
   <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
+  <arg name="camera_width" default="640" doc="[px] camera image width"/>
+  <arg name="camera_height" default="480" doc="[px] camera image height"/>
   <arg name="odometry_source" default="world" doc="odom from the true pose (world) or integrated wheels (encoder)"/>
   <arg name="seed" default="0" doc="seed of the camera noise"/>
   <arg name="sim_config" default="$(find autocharge)/config/sim.yaml" doc="bridge parameters (YAML)"/>
@@ -33,6 +35,8 @@
     <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
     <param name="pace" value="$(arg pace)"/>
     <param name="camera_noise_stddev" value="$(arg camera_noise_stddev)"/>
+    <param name="camera_width" value="$(arg camera_width)"/>
+    <param name="camera_height" value="$(arg camera_height)"/>
     <param name="odometry_source" value="$(arg odometry_source)"/>
     <param name="seed" value="$(arg seed)"/>
   </node>
