@@ -64,7 +64,7 @@ ws: $(WS)/devel/setup.bash
 $(WS)/devel/setup.bash: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(STAMP)/venv
 	@mkdir -p $(WS)/src
 	@ln -sfn $(ROOT) $(WS)/src/autocharge
-	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=OFF > $(WS)/catkin_make.log 2>&1 \
+	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(VENV)/bin/python -DCATKIN_ENABLE_TESTING=OFF > $(WS)/catkin_make.log 2>&1 \
 	  || { tail -40 $(WS)/catkin_make.log; exit 1; }
 	@touch $@
 
@@ -90,7 +90,7 @@ test-unit: setup
 test-sim: setup
 	@$(ENV) python -m pytest -q test/sim
 
-test-rostest: setup
+test-rostest: setup firmware
 	@$(ENV) bash test/rostest/run_all.sh
 
 rviz: apt

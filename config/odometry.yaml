@@ -5,6 +5,11 @@
 # longer gap the message's ticks still move the pose, but no speed is computed from it.
 # Default 0.5 (the firmware publishes every 0.1 s).
 max_interval: 0.5
+# Period over which the firmware counts the ticks of one wheel_encoder message [s]: speeds are
+# ticks / tick_period. 0 divides by the actual arrival interval instead, which a busy host's
+# jitter (messages bunched a few ms apart) turns into speed spikes. Default 0.1 (the firmware's
+# ENCODER_PERIOD_MS).
+tick_period: 0.1
 # Largest tick count per wheel accepted in one message [ticks]; larger counts are reading
 # errors and are rejected with a warning. Default 100 (2.5 wheel turns in one 0.1 s period).
 max_ticks: 100

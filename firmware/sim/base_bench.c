@@ -45,6 +45,8 @@
 #define F_CPU_HZ 16000000UL
 #define STEP_US 500         /* [us] model and pacing step */
 #define REPORT_US 100000    /* [us] STATE line period */
+#define MAX_LAG_S 0.02      /* [s] furthest the simulation falls behind the wall clock before the
+                             * lag is given up (a stall pauses the MCU instead of a fast-forward) */
 
 /* ATmega328P data-space addresses of the registers the model reads. */
 #define REG_PORTB 0x25
@@ -97,6 +99,7 @@ static FILE *state_out = NULL;
 static struct timespec wall_start;
 static uint64_t step_count = 0;
 static double duration = 0.0;  /* [s] 0 = until a signal */
+static double lag_given_up = 0.0;  /* [s] wall time the bench fell behind and did not catch up */
 /* static, not on main's stack: the pty thread still reads it while the process exits */
 static uart_pty_t pty;
 
@@ -209,10 +212,15 @@ static avr_cycle_count_t on_step(avr_t *a, avr_cycle_count_t when, void *param)
 	if (step_count % (REPORT_US / STEP_US) == 0)
 		report();
 
-	double ahead = sim_seconds() - wall_seconds();
+	/* Never race to catch up after a stall: running faster than the wall clock would shrink
+	 * the firmware's 100 ms and 500 ms periods against the host's (spurious command timeouts,
+	 * bunched messages). A stall pauses the simulated MCU, as the host sees a link hiccup. */
+	double ahead = sim_seconds() - (wall_seconds() - lag_given_up);
 	if (ahead > 0.001) {
 		struct timespec ts = {0, (long)(ahead * 1e9)};
 		nanosleep(&ts, NULL);
+	} else if (ahead < -MAX_LAG_S) {
+		lag_given_up -= ahead;
 	}
 	if (duration > 0.0 && sim_seconds() >= duration)
 		stop_requested = 1;

@@ -5,7 +5,10 @@ direction) and the message's arrival time [s]. Output: pose (x [m], y [m], yaw [
 odometry frame, body twist (v [m/s], w [rad/s]) and wheel speeds (wl, wr [rad/s]).
 
 Differences from the thesis, on purpose:
-- The speed uses the actual interval between two messages, not an assumed 0.1 s.
+- The speed uses the actual interval between two messages, not an assumed 0.1 s, unless
+  ``tick_period`` gives the period the device counted each message's ticks over (the
+  firmware counts exactly 100 ms on its own clock): then host arrival jitter, which
+  bunches messages a few ms apart on a busy host, cannot turn one tick into a huge speed.
 - The angular speed uses the difference of the wheel speeds (autocharge.kinematics).
 - The pose follows the exact arc of each step instead of the thesis's Euler step (which moves
   along the old heading): with distance ds and turn dth of one step, the robot moves along the
@@ -49,6 +52,8 @@ class OdometryConfig:
     max_interval: float = 0.5           # [s] longer gaps between messages give no speed
     max_ticks: float = 100.0            # [ticks] larger counts in one message are rejected
     slip_variance: float = 0.001        # [m^2/m] variance of a wheel's distance per metre
+    tick_period: float = 0.0            # [s] device's counting period of one message's
+                                        # ticks; 0 = the actual arrival interval
 
     def __post_init__(self):
         self.ticks_per_revolution = check("ticks_per_revolution", self.ticks_per_revolution,
@@ -59,6 +64,7 @@ class OdometryConfig:
         self.max_interval = check("max_interval", self.max_interval, 0.0, 60.0, low_open=True)
         self.max_ticks = check("max_ticks", self.max_ticks, 0.0, None, low_open=True)
         self.slip_variance = check("slip_variance", self.slip_variance, 0.0, 1.0)
+        self.tick_period = check("tick_period", self.tick_period, 0.0, 60.0)
 
 
 @dataclasses.dataclass
@@ -141,12 +147,14 @@ class Odometry:
                               speed_status=status, interval=interval)
         if status == SPEED_OK:
             # Thesis 5.4.2: wheel speed = ticks * (angle per tick) / interval, then the
-            # differential-drive relations (kinematics.body_twist).
-            state.wl = turn_l / interval
-            state.wr = turn_r / interval
+            # differential-drive relations (kinematics.body_twist). The interval is the
+            # device's counting period when it is known (tick_period), else the arrival one.
+            period = c.tick_period if c.tick_period > 0.0 else interval
+            state.wl = turn_l / period
+            state.wr = turn_r / period
             state.v, state.w = kinematics.body_twist(state.wl, state.wr, c.wheel_separation,
                                                      c.wheel_radius)
-            var = self._rad_per_tick ** 2 / (6.0 * interval ** 2)
+            var = self._rad_per_tick ** 2 / (6.0 * period ** 2)
             state.wheel_speed_variance = var
             # v = r (wl + wr) / 2, w = r (wr - wl) / b with independent, equal wheel variances.
             state.v_variance = c.wheel_radius ** 2 * var / 2.0

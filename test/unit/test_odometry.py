@@ -124,6 +124,25 @@ def test_speed_uses_the_actual_interval():
     assert odo.x == pytest.approx(8 * M_PER_TICK, abs=POSITION_TOL)
 
 
+def test_speed_over_the_device_period_ignores_arrival_jitter():
+    # tick_period 0.1 s: the firmware counted each message's ticks over 0.1 s, so messages
+    # bunched by the host (0.098 s, then 0.002 s apart) still give 2 ticks / 0.1 s each,
+    # not 2 ticks / 0.002 s = 314 rad/s.
+    odo = Odometry(OdometryConfig(ticks_per_revolution=20, tick_period=0.1))
+    states = feed(odo, [(0, 0, 0.0), (2, 2, 0.098), (2, 2, 0.100), (2, 2, 0.25)])
+    for state in states[1:]:
+        assert state.speed_status == SPEED_OK
+        assert state.wl == pytest.approx(2 * RAD_PER_TICK / 0.1, abs=SPEED_TOL)
+        assert state.v == pytest.approx(2 * M_PER_TICK / 0.1, abs=SPEED_TOL)
+        # quantisation variance over the counting period: (2 pi / 20)^2 / (6 * 0.1^2)
+        assert state.wheel_speed_variance == pytest.approx(RAD_PER_TICK ** 2 / 0.06,
+                                                           rel=VAR_REL)
+    gap = odo.update(1, 1, 1.0)  # a gap still gives no speed
+    assert gap.speed_status == SPEED_GAP and gap.v is None
+    with pytest.raises(ConfigError):
+        OdometryConfig(tick_period=-0.1)
+
+
 def test_gap_moves_the_pose_but_gives_no_speed():
     odo = Odometry(CFG)
     feed(odo, [(0, 0, 0.0), (2, 2, 0.1)])

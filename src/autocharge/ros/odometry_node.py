@@ -1,7 +1,8 @@
 """ROS node around autocharge.odometry: wheel_encoder ticks -> odom, tf, wheel_speeds.
 
-Subscribes ``wheel_encoder`` (geometry_msgs/Vector3: x left, y right ticks since the previous
-message; no header, so the arrival time rospy.Time.now() is the message's time).
+Subscribes ``wheel_encoder`` (geometry_msgs/Vector3: x left, y right ticks the firmware counted
+in the ``tick_period`` before the message; no header, so the arrival time rospy.Time.now() is
+the message's time).
 Publishes ``odom`` (nav_msgs/Odometry), tf ``odom_frame -> base_frame`` (optional) and
 ``wheel_speeds`` (geometry_msgs/Vector3Stamped: x left, y right wheel speed [rad/s], z 0).
 """
@@ -26,6 +27,8 @@ UNKNOWN_VARIANCE = 1e6
 
 @dataclasses.dataclass
 class OdometryNodeConfig(OdometryConfig):
+    # The firmware's wheel_encoder period (firmware/README.md), not the jittery arrival interval.
+    tick_period: float = 0.1
     odom_frame: str = "odom"
     base_frame: str = "base_link"
     publish_tf: bool = True
