@@ -8,7 +8,7 @@ camera_frame: camera_link
 # odometry frame and robot frame whose yaw gives the thesis's Phi_robot. Defaults odom, base_link.
 odom_frame: odom
 base_frame: base_link
-# [s] how long to wait for tf at the marker's stamp before dropping it. Default 0.2.
+# [s] wall clock to wait for tf at the marker's stamp before dropping it. Default 0.2.
 tf_timeout: 0.2
 # [rad] heading of odom's x axis relative to facing the tag squarely (thesis 4.2.1
 # "initial orientation"; 0 when odom's x axis points into the tag). Default 0.0.

@@ -26,3 +26,6 @@ orientation_tolerance: 0.02
 max_twist2: 0.3
 # [s]: no distance_angle input for this long: stop and report tag_lost. Default 1.0.
 tag_timeout: 1.0
+# [-] id of the station's tag: camera frames without it (ar_pose_marker) are answered by
+# holding the last command until tag_timeout. Default 0.
+marker_id: 0

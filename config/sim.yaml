@@ -15,6 +15,10 @@ pace: 1.0
 lockstep: false
 # [s] wall clock: a lockstep wait gives up after this and sim time goes on. Default 1.0.
 lockstep_timeout: 1.0
+# [s] wall clock: with lockstep the world stays frozen in its start state, its first frame sent
+# again every lockstep_timeout, until the pipeline answers it (so every run starts alike);
+# after this long it starts anyway. Default 120.
+startup_timeout: 120.0
 # [Hz] sim time: odom, tf, joint_states and ground truth (also at every frame's stamp). Default 50.
 update_rate: 50.0
 

@@ -60,6 +60,7 @@ class BridgeConfig(WorldConfig):
     pace: float = 1.0                   # [-] target real-time factor, 0 = as fast as possible
     lockstep: bool = False              # wait for a cmd_vel after each camera frame
     lockstep_timeout: float = 1.0       # [s] wall clock: give up waiting and go on
+    startup_timeout: float = 120.0      # [s] wall clock: lockstep holds t = 0 until answered
 
     def __post_init__(self):
         super().__post_init__()
@@ -80,6 +81,7 @@ class BridgeConfig(WorldConfig):
             raise ConfigError("parameter lockstep=%r is not true/false" % (self.lockstep,))
         self.lockstep_timeout = check("lockstep_timeout", self.lockstep_timeout, 0.0, 60.0,
                                       low_open=True)
+        self.startup_timeout = check("startup_timeout", self.startup_timeout, 0.0)
 
 
 def sec_to_stamp(t):
@@ -166,8 +168,11 @@ class BridgeNode:
         next_update, next_camera = 0.0, 0.0
         try:
             self._publish_static()
+            if cfg.lockstep:
+                t0 = self._await_pipeline()
+                next_camera, next_update = t0 + 1.0 / cfg.camera_rate, t0 + 1.0 / cfg.update_rate
             while not (self._stopping or rospy.is_shutdown()):
-                t = world.time
+                t = world.time + self._offset
                 self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
                 if t >= next_camera - half:
                     next_camera += 1.0 / cfg.camera_rate
@@ -196,7 +201,34 @@ class BridgeNode:
             rospy.loginfo("pybullet_bridge: wheels stopped, pybullet disconnected at t=%.3f s",
                           world.time)
 
-    def _publish_frame(self, t):
+    def _await_pipeline(self):
+        """Lockstep start: keep the world frozen in its start state and send its first frame
+        again (with the state it needs) every lockstep_timeout until the pipeline answers, so
+        that every run starts the same way however long the other nodes take to come up.
+        Meanwhile the clock runs on in wall time (robot_state_publisher and rospy timers need
+        it to move); sim time is then world time + the wait (``self._offset``). Ground truth is
+        not published while waiting. Returns the sim time [s] the run starts at."""
+        wall0 = time.monotonic()
+        while not (self._stopping or rospy.is_shutdown()):
+            waited = time.monotonic() - wall0
+            t = self.world.time + round(waited, 3)
+            self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+            self._publish_state(t, truth=False)
+            if self._publish_frame(t, warn=False):
+                self._offset = t - self.world.time
+                rospy.loginfo("pybullet_bridge: the pipeline answered the first frame after "
+                              "%.1f s: the run starts at t=%.3f s" % (waited, t))
+                return t
+            if waited > self.cfg.startup_timeout:
+                rospy.logwarn("pybullet_bridge: no answer to the first frame within %.0f s: sim "
+                              "time starts anyway" % self.cfg.startup_timeout)
+                self._offset = t - self.world.time
+                return t
+            if self.image_pub.get_num_connections() == 0:
+                time.sleep(self.cfg.lockstep_timeout)
+        return self.world.time
+
+    def _publish_frame(self, t, warn=True):
         stamp = sec_to_stamp(t)
         image = numpy_to_image(self.world.render(), "rgb8", stamp, self.cfg.camera_frame)
         self.camera_info.header.stamp = stamp
@@ -205,11 +237,14 @@ class BridgeNode:
         self.image_pub.publish(image)
         # nobody sees the frame (the pipeline is not up yet): nobody can answer it
         waiting = self.cfg.lockstep and self.image_pub.get_num_connections() > 0
-        if waiting and not self._answered.wait(self.cfg.lockstep_timeout):
-            if not self._stopping:
-                rospy.logwarn_throttle(WARN_PERIOD, "pybullet_bridge: no cmd_vel within %.1f s of "
-                                       "the frame at t=%.3f s: sim time goes on (lockstep)"
-                                       % (self.cfg.lockstep_timeout, t))
+        if not waiting:
+            return False
+        answered = self._answered.wait(self.cfg.lockstep_timeout)
+        if not answered and warn and not self._stopping:
+            rospy.logwarn_throttle(WARN_PERIOD, "pybullet_bridge: no cmd_vel within %.1f s of "
+                                   "the frame at t=%.3f s: sim time goes on (lockstep)"
+                                   % (self.cfg.lockstep_timeout, t))
+        return answered
 
     # ---- output ---------------------------------------------------------------------------
     def _publish_static(self):
@@ -220,14 +255,14 @@ class BridgeNode:
         self.tf_static.sendTransform([self._tf(0.0, cfg.world_frame, cfg.station_frame, station),
                                       self._tf(0.0, cfg.world_frame, cfg.odometry_frame, odom)])
 
-    def _publish_state(self, t):
+    def _publish_state(self, t, truth=True):
         if self._last_stamp == t:  # once per stamp: tf2 rejects repeated stamps
             return
         self._last_stamp = t
         cfg, world = self.cfg, self.world
         stamp = sec_to_stamp(t)
         (ql, qr), (wl, wr) = world.wheel_states()
-        truth = world.base_pose()
+        pose = world.base_pose()
         lin, ang = world.base_twist()
         if cfg.odometry_source == "encoder":
             o = world.odometry
@@ -236,12 +271,13 @@ class BridgeNode:
             v, w = kinematics.body_twist(wl, wr, cfg.wheel_separation, world.radius)
             odom_lin, odom_ang = (v, 0.0, 0.0), (0.0, 0.0, w)
         else:
-            odom_pose, odom_lin, odom_ang = truth, lin, ang
+            odom_pose, odom_lin, odom_ang = pose, lin, ang
         self.tf_pub.publish(TFMessage([self._tf(t, cfg.odometry_frame, cfg.robot_base_frame,
                                                 odom_pose)]))
         self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, odom_pose, odom_lin,
                                              odom_ang, self._covariance))
-        self.truth_pub.publish(self._odometry(stamp, cfg.world_frame, truth, lin, ang, [0.0] * 36))
+        if truth:
+            self.truth_pub.publish(self._odometry(stamp, cfg.world_frame, pose, lin, ang, [0.0] * 36))
         js = JointState(name=["left_wheel_joint", "right_wheel_joint"], position=[ql, qr],
                         velocity=[wl, wr])
         js.header.stamp = stamp

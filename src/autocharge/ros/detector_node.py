@@ -109,8 +109,9 @@ class DetectorNode:
     def on_image(self, msg):
         t = msg.header.stamp.to_sec()
         # 5 % slack so a camera at exactly max_frequency is not halved by stamp jitter;
-        # a stamp going backwards (sim or bag restart) is processed
-        if self.last_stamp is not None and 0.0 <= t - self.last_stamp < 0.95 * self.period:
+        # a stamp going backwards (sim or bag restart) is processed, and so is a frame sent
+        # again with the same stamp (the simulation's lockstep start re-sends its first frame)
+        if self.last_stamp is not None and 0.0 < t - self.last_stamp < 0.95 * self.period:
             return
         if self.camera is None:
             rospy.logwarn_throttle(5.0, "tag_detector: no usable camera_info yet, image dropped")

@@ -5,6 +5,7 @@ Subscribes ``ar_pose_marker`` (autocharge/AlvarMarkers), looks up the tag pose i
 stamp, and publishes ``distance_angle`` (autocharge/DistanceAngle) with the same stamp.
 """
 import math
+import time
 from dataclasses import dataclass
 
 import rospy
@@ -18,13 +19,16 @@ from autocharge.ros import params
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
 
 
+TF_POLL = 0.002  # [s] wall clock between tf checks while waiting
+
+
 @dataclass
 class NodeConfig:
     marker_id: int = 0              # [-] id of the station's tag
     camera_frame: str = "camera_link"  # body frame of the camera (x forward, y left, z up)
     odom_frame: str = "odom"
     base_frame: str = "base_link"
-    tf_timeout: float = 0.2         # [s] how long to wait for tf at the marker's stamp
+    tf_timeout: float = 0.2         # [s] wall clock to wait for tf at the marker's stamp
 
     def __post_init__(self):
         self.marker_id = int(check("marker_id", self.marker_id, 0))
@@ -42,8 +46,12 @@ class DistanceAngleNode:
         self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5)
 
     def lookup(self, target, source, stamp):
-        return transform_to_matrix(self.tf_buffer.lookup_transform(
-            target, source, stamp, rospy.Duration(self.cfg.tf_timeout)).transform)
+        """tf at ``stamp``, waiting up to tf_timeout of wall clock. tf2's own timeout sleeps in
+        ROS time, which never wakes while a simulation holds its clock (lockstep start)."""
+        deadline = time.monotonic() + self.cfg.tf_timeout
+        while not self.tf_buffer.can_transform(target, source, stamp) and time.monotonic() < deadline:
+            time.sleep(TF_POLL)
+        return self.tf_buffer.lookup_transform(target, source, stamp).transform
 
     def on_markers(self, msg):
         marker = next((m for m in msg.markers if m.id == self.cfg.marker_id), None)
@@ -56,12 +64,11 @@ class DistanceAngleNode:
         stamp = marker.header.stamp if not marker.header.stamp.is_zero() else msg.header.stamp
         frame = marker.pose.header.frame_id or msg.header.frame_id
         try:
-            t_cam_tag = self.lookup(self.cfg.camera_frame, frame, stamp) @ pose_to_matrix(marker.pose.pose)
+            t_cam_tag = transform_to_matrix(self.lookup(self.cfg.camera_frame, frame, stamp)) \
+                @ pose_to_matrix(marker.pose.pose)
             yaw = float("nan")
             if self.extractor.config.orientation_source == "odom":
-                tf = self.tf_buffer.lookup_transform(self.cfg.odom_frame, self.cfg.base_frame, stamp,
-                                                     rospy.Duration(self.cfg.tf_timeout))
-                q = tf.transform.rotation
+                q = self.lookup(self.cfg.odom_frame, self.cfg.base_frame, stamp).rotation
                 yaw = yaw_from_quaternion((q.x, q.y, q.z, q.w))
             da = self.extractor.update(t_cam_tag, yaw)
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
