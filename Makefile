@@ -30,7 +30,7 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
 ENV := source $(WS)/devel/setup.bash && export PATH="$(VENV)/bin:$$PATH" ROS_HOME="$(OUT)/ros" \
        PYTHONDONTWRITEBYTECODE=1 &&
 
-.PHONY: setup apt venv ws demo test test-unit test-sim test-rostest bench firmware upload rviz clean help
+.PHONY: setup apt venv ws demo test test-unit test-sim test-rostest test-integration bench firmware upload rviz clean help
 help:
 	@echo "make demo   set up, then dock once in the headless simulation (results in out/demo/)"
 	@echo "make test   set up, then run every test (unit, simulation, rostest)"
@@ -72,7 +72,7 @@ demo: setup
 	@mkdir -p $(OUT)
 	@$(ENV) python scripts/run_demo --out $(OUT)/demo
 
-test: setup firmware test-unit test-sim test-rostest
+test: setup firmware test-unit test-sim test-rostest test-integration
 
 bench: setup
 	@$(ENV) python scripts/benchmark --out $(OUT)/bench $(BENCH_ARGS)
@@ -89,6 +89,9 @@ test-unit: setup
 
 test-sim: setup
 	@$(ENV) python -m pytest -q test/sim
+
+test-integration: setup
+	@$(ENV) python -m pytest -q test/integration
 
 test-rostest: setup firmware
 	@$(ENV) bash test/rostest/run_all.sh

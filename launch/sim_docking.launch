@@ -10,6 +10,7 @@
   <arg name="rviz" default="false" doc="start rviz with rviz/docking.rviz"/>
   <arg name="record" default="false" doc="record a bag of the run"/>
   <arg name="bag" default="$(env HOME)/autocharge_sim_docking.bag" doc="bag file written when record:=true"/>
+  <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim second at 640x480)"/>
   <arg name="lockstep" default="true" doc="sim time waits for the pipeline's answer to each camera frame (load-independent results)"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
   <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
@@ -50,8 +51,11 @@
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find autocharge)/rviz/docking.rviz"/>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
-        args="-O $(arg bag) /clock /tf /tf_static odom ground_truth/odom ground_truth/contact cmd_vel
+  <arg name="topics" value="/clock /tf /tf_static odom ground_truth/odom ground_truth/contact cmd_vel
               ar_pose_marker distance_angle docking_state dock_result robot_path joint_states
               camera/camera_info visualization_marker"/>
+  <node if="$(eval record and not record_images)" pkg="rosbag" type="record" name="record"
+        args="-O $(arg bag) $(arg topics)"/>
+  <node if="$(eval record and record_images)" pkg="rosbag" type="record" name="record"
+        args="-O $(arg bag) $(arg topics) camera/image_raw"/>
 </launch>

@@ -124,6 +124,7 @@ class BridgeNode:
         self._answered = threading.Event()  # lockstep: a cmd_vel arrived after the frame
         self._stopping = False
         self._last_stamp = None             # [s] sim time the state topics last went out
+        self._offset = 0.0                  # [s] sim time - world time (the lockstep start wait)
         self._contact = False
         self._first_cmd = True
         self._covariance = _covariance()
