@@ -1,17 +1,20 @@
 # autocharge: every set-up step, idempotent. `make demo` and `make test` are the two entry
 # points the README gives; each does all set-up on a fresh Debian 12 machine first.
 #
-# Layout made here (all ignored by git):
-#   .venv/          python venv from /usr/bin/python3 --system-site-packages (sees Debian's ROS)
-#   .ws/            catkin workspace; .ws/src/autocharge links to this checkout
-#   .stamps/        markers that make re-runs fast
-#   out/            demo and benchmark outputs (bags, PNGs, JSON)
+# Layout made here. Beside the checkout, in <checkout>-build/ (BUILD=... to move it; it must
+# not lie inside the package, or rosrun's search would follow the workspace's link back in):
+#   venv/           python venv from /usr/bin/python3 --system-site-packages (sees Debian's ROS)
+#   ws/             catkin workspace; ws/src/autocharge links to this checkout
+#   stamps/         markers that make re-runs fast
+#   env.sh          `source` it for a shell with the workspace and the venv (make -s env prints it)
+# In the checkout (ignored by git): out/ with demo and benchmark outputs (bags, PNGs, JSON).
 
 SHELL := /bin/bash
 ROOT  := $(abspath .)
-VENV  := $(ROOT)/.venv
-WS    := $(ROOT)/.ws
-STAMP := $(ROOT)/.stamps
+BUILD ?= $(ROOT)-build
+VENV  := $(BUILD)/venv
+WS    := $(BUILD)/ws
+STAMP := $(BUILD)/stamps
 OUT   := $(ROOT)/out
 
 # Debian's ROS 1 (Noetic level) and the tools the package and its tests use.
@@ -27,20 +30,23 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
 
 # Everything below runs inside the workspace environment.
-ENV := source $(WS)/devel/setup.bash && export PATH="$(VENV)/bin:$$PATH" ROS_HOME="$(OUT)/ros" \
-       PYTHONDONTWRITEBYTECODE=1 &&
+ENV := source $(BUILD)/env.sh && export ROS_HOME="$(OUT)/ros" PYTHONDONTWRITEBYTECODE=1 &&
 
-.PHONY: setup apt venv ws demo test test-unit test-sim test-rostest test-integration bench firmware upload rviz clean help
+.PHONY: env setup apt venv ws demo test test-unit test-sim test-rostest test-integration bench firmware upload rviz clean help
 help:
 	@echo "make demo   set up, then dock once in the headless simulation (results in out/demo/)"
 	@echo "make test   set up, then run every test (unit, simulation, rostest)"
 	@echo "make setup  only the set-up: apt packages, venv, catkin workspace"
+	@echo "make -s env set up, then print the file to source for a shell with ROS and the venv"
 	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=50; results in out/bench/)"
 	@echo "make firmware  build the Arduino UNO firmware and its simavr bench"
 	@echo "make upload PORT=/dev/ttyUSB0  flash the firmware with avrdude"
 	@echo "make rviz   install rviz (large; not needed for demo or test)"
 
 setup: apt venv ws
+
+env: setup
+	@echo $(BUILD)/env.sh
 
 apt: $(STAMP)/apt
 $(STAMP)/apt: Makefile
@@ -66,6 +72,7 @@ $(WS)/devel/setup.bash: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg
 	@ln -sfn $(ROOT) $(WS)/src/autocharge
 	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(VENV)/bin/python -DCATKIN_ENABLE_TESTING=OFF > $(WS)/catkin_make.log 2>&1 \
 	  || { tail -40 $(WS)/catkin_make.log; exit 1; }
+	@printf 'source "%s/devel/setup.bash"\nexport PATH="%s/bin:$$PATH"\n' "$(WS)" "$(VENV)" > $(BUILD)/env.sh
 	@touch $@
 
 demo: setup
@@ -100,4 +107,4 @@ rviz: apt
 	DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends rviz
 
 clean:
-	rm -rf $(WS) $(STAMP) $(OUT)
+	rm -rf $(BUILD) $(OUT)

@@ -16,7 +16,7 @@ and prints the figures; it asserts nothing (the rostests do).
    512-byte burst of random bytes towards the bridge, and towards the firmware (then a
    reversal command: how soon the wheels turn back, against the same without the burst).
 
-Needs the workspace environment (`source .ws/devel/setup.bash`) and `make firmware`. Uses the
+Needs the workspace environment (`source "$(make -s env | tail -1)"`) and `make firmware`. Uses the
 master at ROS_MASTER_URI, starting a roscore on its port if none runs.
 
   python tools/measure_chain.py [--only step|link|faults] [--json FILE]
