@@ -9,7 +9,7 @@
   <arg name="gui" default="false" doc="open pybullet's own window"/>
   <arg name="rviz" default="false" doc="start rviz with rviz/docking.rviz"/>
   <arg name="record" default="false" doc="record a bag of the run"/>
-  <arg name="bag" default="$(env HOME)/autocharge_sim_docking.bag" doc="bag file written when record:=true"/>
+  <arg name="bag" default="$(optenv HOME /tmp)/autocharge_sim_docking.bag" doc="bag file written when record:=true"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim second at 640x480)"/>
   <arg name="lockstep" default="true" doc="sim time waits for the pipeline's answer to each camera frame (load-independent results)"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
