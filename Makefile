@@ -29,6 +29,9 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   libstd-msgs-dev libgeometry-msgs-dev python3-venv g++ cmake make \
   gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
 
+# apt-get needs root: other users go through sudo.
+SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
+
 # Everything below runs inside the workspace environment.
 ENV := source $(BUILD)/env.sh && export ROS_HOME="$(OUT)/ros" PYTHONDONTWRITEBYTECODE=1 &&
 
@@ -55,7 +58,7 @@ $(STAMP)/apt: Makefile
 	    ! dpkg-query -W -f='$${db:Status-Status}\n' $(APT_PACKAGES) | grep -qvx installed; then \
 	  echo "apt: all packages present"; \
 	else \
-	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $(APT_PACKAGES); \
+	  $(SUDO) apt-get update && $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $(APT_PACKAGES); \
 	fi
 	@touch $@
 
@@ -104,7 +107,7 @@ test-rostest: setup firmware
 	@$(ENV) bash test/rostest/run_all.sh
 
 rviz: apt
-	DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends rviz
+	$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends rviz
 
 clean:
 	rm -rf $(BUILD) $(OUT)
