@@ -35,7 +35,8 @@ from tf2_msgs.msg import TFMessage
 from autocharge import geometry, kinematics
 from autocharge.config import ConfigError, check
 from autocharge.ros import params
-from autocharge.ros.conversions import matrix_to_pose, matrix_to_transform, numpy_to_image
+from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, numpy_to_image,
+                                        sec_to_stamp)
 from autocharge.sim.pacing import Pacer
 from autocharge.sim.world import STATION_X, STATION_YAW, World, WorldConfig
 
@@ -82,12 +83,6 @@ class BridgeConfig(WorldConfig):
         self.lockstep_timeout = check("lockstep_timeout", self.lockstep_timeout, 0.0, 60.0,
                                       low_open=True)
         self.startup_timeout = check("startup_timeout", self.startup_timeout, 0.0)
-
-
-def sec_to_stamp(t):
-    """float seconds -> rospy.Time, rounded to the nanosecond (from_sec truncates: a frame at
-    21.2 s would be stamped 21.199999999)."""
-    return rospy.Time(0, int(round(t * 1e9)))
 
 
 def _sync_publisher(topic, msg_class):

@@ -14,14 +14,10 @@ _ENCODINGS = {"mono8": (np.uint8, 1), "rgb8": (np.uint8, 3), "bgr8": (np.uint8, 
               "rgba8": (np.uint8, 4), "bgra8": (np.uint8, 4), "mono16": (np.uint16, 1)}
 
 
-def stamp_to_sec(stamp):
-    """rospy.Time -> float seconds."""
-    return stamp.to_sec()
-
-
 def sec_to_stamp(t):
-    """float seconds -> rospy.Time."""
-    return rospy.Time.from_sec(t)
+    """float seconds -> rospy.Time, rounded to the nanosecond (rospy.Time.from_sec truncates:
+    a frame at 21.2 s would be stamped 21.199999999)."""
+    return rospy.Time(0, int(round(t * 1e9)))
 
 
 def image_to_numpy(msg):
