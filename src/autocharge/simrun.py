@@ -1,0 +1,30 @@
+"""One simulated docking run as a child process: roslaunch of launch/sim_docking.launch with
+its own ROS master on a free port, so several runs can go at once. Shared by ``run_demo`` and
+``benchmark`` (no rospy here: it only starts processes)."""
+import os
+import socket
+import subprocess
+
+
+def free_port():
+    """A TCP port free on the loopback interface now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None, stdout=None):
+    """Run sim_docking.launch from base_link pose (x [m], y [m], yaw [rad]) in world until the
+    monitor has written ``result_file`` and ended the launch, or ``timeout`` [s] of wall clock.
+    Returns False when it timed out. Extra ``launch_args`` are roslaunch ``name:=value``."""
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_LOG_DIR=log_dir)
+    cmd = ["roslaunch", "-p", str(port), "autocharge", "sim_docking.launch",
+           "start_x:=%.6f" % x, "start_y:=%.6f" % y, "start_yaw:=%.6f" % yaw,
+           "result_file:=" + result_file, "shutdown_on_result:=true"] + list(launch_args)
+    try:
+        subprocess.run(cmd, env=env, stdout=stdout or subprocess.DEVNULL,
+                       stderr=subprocess.STDOUT, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return False
+    return True
