@@ -94,14 +94,23 @@ class SerialBridgeNode:
         except (KeyError, ValueError):
             return None
 
+    @staticmethod
+    def _known(table, info, cls):
+        """True when ``table`` (topic name -> (class, publisher/subscriber)) already has the
+        topic with this class; an entry of another class (the device changed the topic's
+        type) is unregistered and removed."""
+        old = table.get(info.topic_name)
+        if old is not None and old[0] is cls:
+            return True
+        if old is not None:
+            old[1].unregister()
+            del table[info.topic_name]
+        return False
+
     def add_publisher(self, info):
         cls = message_class(info)
-        old = self.publishers.get(info.topic_name)
-        if old is not None and old[0] is cls:
+        if self._known(self.publishers, info, cls):
             return
-        if old is not None:   # the device changed the topic's type
-            old[1].unregister()
-            del self.publishers[info.topic_name]
         try:
             pub = rospy.Publisher(info.topic_name, cls, queue_size=10)
         except (ValueError, rospy.ROSException) as e:
@@ -122,12 +131,8 @@ class SerialBridgeNode:
 
     def add_subscriber(self, info):
         cls = message_class(info)
-        old = self.subscribers.get(info.topic_name)
-        if old is not None and old[0] is cls:
+        if self._known(self.subscribers, info, cls):
             return
-        if old is not None:   # the device changed the topic's type
-            old[1].unregister()
-            del self.subscribers[info.topic_name]
         try:
             sub = rospy.Subscriber(info.topic_name, cls, self._to_device,
                                    callback_args=info.topic_name, queue_size=10)
