@@ -27,12 +27,6 @@ def check(name, value, low=None, high=None, low_open=False, high_open=False):
     return v
 
 
-def from_dict(cls, values):
-    """Build dataclass ``cls`` from ``values``, ignoring unknown keys; the dataclass checks."""
-    names = {f.name for f in dataclasses.fields(cls)}
-    return cls(**{k: v for k, v in values.items() if k in names})
-
-
 def describe(cfg):
     """One line ``name=value, ...`` for the start-up log."""
     return ", ".join("%s=%r" % (f.name, getattr(cfg, f.name)) for f in dataclasses.fields(cfg))
