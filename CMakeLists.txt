@@ -26,6 +26,7 @@ catkin_install_python(PROGRAMS
   scripts/odometry
   scripts/plot_bag
   scripts/pybullet_bridge
+  scripts/render_benchmark
   scripts/run_demo
   scripts/serial_bridge
   scripts/tag_detector

@@ -53,7 +53,17 @@ world_frame: world
 # frame of the station on the floor below the tag (static tf world -> station). Default station.
 station_frame: station
 
-# --- camera (gazebo_ros_camera), TinyRenderer without shadows ---
+# --- camera (gazebo_ros_camera) ---
+# renderer of the camera images: "fast" (autocharge.sim.raster: the world's boxes and tag
+# pictures drawn exactly with area-sampled edges, about 5 ms a 640x480 frame on one core) or
+# "pybullet" (pybullet's TinyRenderer without shadows, the reference, 60-100 ms a frame).
+# camera_info's K and P follow the renderer's principal point. Default fast.
+camera_renderer: fast
+# [-] fast renderer: size factor of its drawing canvas across (twice that down), 1, 2, 4 or 8;
+# 2 puts edges within a few hundredths of a pixel. Default 2.
+camera_supersampling: 2
+# [px] gaussian blur of the image (a softer lens), 0 = sharp. Default 0.0.
+camera_blur_sigma: 0.0
 # [Hz] sim time. Default 10.
 camera_rate: 10.0
 # [px] Default 640.

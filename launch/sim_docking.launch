@@ -14,6 +14,8 @@
   <arg name="lockstep" default="true" doc="sim time waits for the pipeline's answer to each camera frame (load-independent results)"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
   <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
+  <arg name="camera_renderer" default="fast" doc="camera images from the fast exact renderer (fast) or pybullet's TinyRenderer (pybullet)"/>
+  <arg name="camera_blur_sigma" default="0.0" doc="[px] gaussian blur of the camera images, 0 = sharp"/>
   <arg name="camera_width" default="640" doc="[px] camera image width"/>
   <arg name="camera_height" default="480" doc="[px] camera image height"/>
   <arg name="seed" default="0" doc="seed of the camera noise"/>
@@ -32,6 +34,8 @@
     <arg name="lockstep" value="$(arg lockstep)"/>
     <arg name="pace" value="$(arg pace)"/>
     <arg name="camera_noise_stddev" value="$(arg camera_noise_stddev)"/>
+    <arg name="camera_renderer" value="$(arg camera_renderer)"/>
+    <arg name="camera_blur_sigma" value="$(arg camera_blur_sigma)"/>
     <arg name="camera_width" value="$(arg camera_width)"/>
     <arg name="camera_height" value="$(arg camera_height)"/>
     <arg name="seed" value="$(arg seed)"/>

@@ -13,6 +13,8 @@
   <arg name="lockstep_timeout" default="1.0" doc="[s] wall clock a lockstep wait lasts at most"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
   <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
+  <arg name="camera_renderer" default="fast" doc="camera images from the fast exact renderer (fast) or pybullet's TinyRenderer (pybullet)"/>
+  <arg name="camera_blur_sigma" default="0.0" doc="[px] gaussian blur of the camera images, 0 = sharp"/>
   <arg name="camera_width" default="640" doc="[px] camera image width"/>
   <arg name="camera_height" default="480" doc="[px] camera image height"/>
   <arg name="odometry_source" default="world" doc="odom from the true pose (world) or integrated wheels (encoder)"/>
@@ -35,6 +37,8 @@
     <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
     <param name="pace" value="$(arg pace)"/>
     <param name="camera_noise_stddev" value="$(arg camera_noise_stddev)"/>
+    <param name="camera_renderer" value="$(arg camera_renderer)"/>
+    <param name="camera_blur_sigma" value="$(arg camera_blur_sigma)"/>
     <param name="camera_width" value="$(arg camera_width)"/>
     <param name="camera_height" value="$(arg camera_height)"/>
     <param name="odometry_source" value="$(arg odometry_source)"/>

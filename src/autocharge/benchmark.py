@@ -138,7 +138,56 @@ def summarize(results):
     for key in ("lateral_error", "heading_error", "distance_error", "time", "path_length"):
         out[key] = stats([r.get(key) for r in ok])._asdict()
     out["real_time_factor"] = stats([r.get("real_time_factor") for r in results]).median
+    out["wall_timeouts"] = sum(int(r.get("wall_timeouts", 0) or 0) for r in results)
+    out["attempts_with_wall_timeouts"] = sum(1 for r in results if r.get("wall_timeouts"))
     return out
+
+
+def parse_shard(text):
+    """``"K/N"`` -> (K, N) with 1 <= K <= N: the K-th of N disjoint slices of the attempts."""
+    try:
+        k, n = (int(v) for v in str(text).split("/"))
+    except ValueError:
+        raise ValueError("shard %r is not K/N (e.g. 2/8)" % (text,))
+    if not 1 <= k <= n:
+        raise ValueError("shard %r: K must be in 1..N" % (text,))
+    return k, n
+
+
+def shard_indices(count, shard):
+    """Attempt indices of ``shard`` (K, N) among ``count`` attempts: every N-th from K - 1, so
+    the slices are disjoint, cover all attempts and each mixes near and far poses alike."""
+    k, n = shard
+    return list(range(k - 1, count, n))
+
+
+# what a run's summary records of how it was made; shards merge only when these agree
+RUN_KEYS = ("seed", "noise", "width", "height", "renderer", "docking_config", "time_limit",
+            "poses_file", "poses_total", "commit")
+
+
+def merge_results(shard_summaries, shard_results):
+    """One summary from shards: ``shard_summaries`` (their summary dicts) and
+    ``shard_results`` (lists of per-attempt dicts). Refuses shards of different runs, overlapping
+    attempts or a gap. Equal, but for wall-clock figures, to one run of the same poses."""
+    first = shard_summaries[0]
+    for other in shard_summaries[1:]:
+        for key in RUN_KEYS:
+            if other.get(key) != first.get(key):
+                raise ValueError("shards differ in %s: %r vs %r" % (key, first.get(key), other.get(key)))
+    results = sorted((r for rs in shard_results for r in rs), key=lambda r: r["attempt"])
+    indices = [r["attempt"] for r in results]
+    if len(set(indices)) != len(indices):
+        raise ValueError("shards overlap: attempts %s appear twice"
+                         % sorted({i for i in indices if indices.count(i) > 1}))
+    if indices != list(range(first.get("poses_total", len(indices)))):
+        missing = sorted(set(range(first.get("poses_total", len(indices)))) - set(indices))
+        raise ValueError("attempts missing from the shards: %s" % missing[:20])
+    out = summarize(results)
+    out.update({key: first.get(key) for key in RUN_KEYS})
+    out["wall_time"] = sum(s.get("wall_time", 0.0) for s in shard_summaries)
+    out["shards"] = len(shard_summaries)
+    return out, results
 
 
 def summary_line(s):

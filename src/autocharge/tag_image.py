@@ -67,7 +67,56 @@ def tag_cells(name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, margin_cells=1):
     return img < 128
 
 
-def _black_runs(grid):
+def black_outlines(grid):
+    """Closed outlines of the black cells of ``grid`` on the lattice of cell corners: a list of
+    (N, 2) int arrays of (column, row) corners, row 0 at the top, each traced with black on its
+    right-hand side as drawn on the picture (rows down), holes included, collinear corners
+    dropped. Cells that touch only at a corner get separate outlines."""
+    rows, cols = grid.shape
+    black = np.zeros((rows + 2, cols + 2), bool)
+    black[1:-1, 1:-1] = grid
+    edges = {}  # start corner -> list of end corners; black on the right of start -> end
+    for r in range(rows):
+        for c in range(cols):
+            if not grid[r, c]:
+                continue
+            R, C = r + 1, c + 1
+            if not black[R - 1, C]:
+                edges.setdefault((c, r), []).append((c + 1, r))          # top, left to right
+            if not black[R, C + 1]:
+                edges.setdefault((c + 1, r), []).append((c + 1, r + 1))  # right, downwards
+            if not black[R + 1, C]:
+                edges.setdefault((c + 1, r + 1), []).append((c, r + 1))  # bottom, right to left
+            if not black[R, C - 1]:
+                edges.setdefault((c, r + 1), []).append((c, r))          # left, upwards
+    loops = []
+    while edges:
+        start = min(edges)
+        loop, here, heading = [start], start, None
+        while True:
+            ends = edges[here]
+            if len(ends) > 1 and heading is not None:
+                # two ways on at a corner contact: turn right (keeps diagonal cells apart)
+                right = (-heading[1], heading[0])
+                nxt = min(ends, key=lambda e: 0 if (e[0] - here[0], e[1] - here[1]) == right else 1)
+            else:
+                nxt = ends[0]
+            ends.remove(nxt)
+            if not ends:
+                del edges[here]
+            heading, here = (nxt[0] - here[0], nxt[1] - here[1]), nxt
+            if here == start:
+                break
+            loop.append(here)
+        pts = np.array(loop)
+        prev, nxt = np.roll(pts, 1, axis=0), np.roll(pts, -1, axis=0)
+        turn = (pts[:, 0] - prev[:, 0]) * (nxt[:, 1] - pts[:, 1]) - \
+            (pts[:, 1] - prev[:, 1]) * (nxt[:, 0] - pts[:, 0])
+        loops.append(pts[turn != 0])
+    return loops
+
+
+def black_runs(grid):
     """(row, first column, length) of each horizontal run of black cells."""
     runs = []
     for r, row in enumerate(grid):
@@ -112,7 +161,7 @@ def svg_text(name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, size=DEFAULT_SIZE, m
            '<title>%s id %d, black square %.1f mm</title>' % (name, marker_id, size * 1e3),
            '<rect x="0" y="0" width="%.4f" height="%.4f" fill="#ffffff"/>' % (total, total)]
     out += ['<rect x="%.4f" y="%.4f" width="%.4f" height="%.4f" fill="#000000"/>'
-            % (c * cell, r * cell, n * cell, cell) for r, c, n in _black_runs(grid)]
+            % (c * cell, r * cell, n * cell, cell) for r, c, n in black_runs(grid)]
     out.append("</svg>")
     return "\n".join(out) + "\n"
 
@@ -125,7 +174,7 @@ def pdf_bytes(name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, size=DEFAULT_SIZE, 
     total = n * cell                                                # [pt]
     # PDF's y axis points up: grid row r spans y = (n - 1 - r) .. (n - r) cells
     rects = ["%.4f %.4f %.4f %.4f re" % (c * cell, (n - 1 - r) * cell, k * cell, cell)
-             for r, c, k in _black_runs(grid)]
+             for r, c, k in black_runs(grid)]
     stream = ("0 g\n" + "\n".join(rects) + "\nf\n").encode("ascii")
     objects = [
         b"<< /Type /Catalog /Pages 2 0 R >>",

@@ -11,6 +11,7 @@ from autocharge import geometry as g, tag_image
 from autocharge.sim.world import camera_matrix
 
 PIXEL_TOL = 0.5            # [px] K projection vs rendered point or tag corner (spec: 1 px)
+FAST_PIXEL_TOL = 0.1       # [px] the fast renderer: K vs the rendered patch's centroid
 PNP_POSITION_TOL = {1.0: 0.01, 2.0: 0.05}   # [m] by distance [m]: corner quantisation grows
 PNP_ROTATION_TOL = {1.0: 3.0, 2.0: 4.0}     # [deg]
 NOISE_STDDEV = 0.007       # Gazebo's meaning: on the 0..1 scale
@@ -63,14 +64,49 @@ def project(k, t_cam_points, points):
 
 
 def test_camera_matrix_by_hand():
-    k = camera_matrix(640, 480, math.radians(60))
     f = 320.0 / math.tan(math.radians(30))  # 554.26 px
+    k = camera_matrix(640, 480, math.radians(60), "pybullet")
     assert k == pytest.approx(np.array([[f, 0, 320.0], [0, f, 239.0], [0, 0, 1]]), abs=1e-9)
+    k = camera_matrix(640, 480, math.radians(60), "fast")  # OpenCV's centre: (W - 1) / 2
+    assert k == pytest.approx(np.array([[f, 0, 319.5], [0, f, 239.5], [0, 0, 1]]), abs=1e-9)
+
+
+@pytest.mark.parametrize("size", [(640, 480), (320, 240), (641, 481)])
+def test_fast_renderer_draws_points_where_k_says(make_world, size):
+    """A small square patch facing the camera (its image is then an exact affine square, whose
+    centroid is the projection of its centre) at known optical-frame points: the centroid of the
+    rendered change, weighted by coverage, is where K puts the centre, to a tenth of a pixel."""
+    world = make_world(start_x=-2.5, camera_width=size[0], camera_height=size[1],
+                       camera_renderer="fast")
+    t_world_cam = world.camera_pose()
+
+    def patch(q, half, rgba):  # a box centred at q (optical frame [m]), its face normal along z
+        box = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=rgba,
+                                  physicsClientId=world.client)
+        pose = t_world_cam @ g.transform(q, (0, 0, 0, 1))
+        p.createMultiBody(0, -1, box, basePosition=pose[:3, 3].tolist(),
+                          baseOrientation=list(g.matrix_to_quaternion(pose[:3, :3])),
+                          physicsClientId=world.client)
+
+    patch((0.0, 0.0, 1.5), (2.0, 2.0, 0.005), (1, 1, 1, 1))  # a uniform white backdrop
+    before = world.render().astype(float)
+    points = [(0.0, 0.0, 1.0), (0.2013, 0.0517, 1.0), (-0.3071, -0.1529, 1.2), (0.2542, -0.1,
+                                                                                 0.8)]
+    for q in points:
+        patch(q, (0.01, 0.01, 0.00005), (1, 0, 0, 1))  # 0.02 m square, 0.1 mm thick
+        change = np.abs(world.render().astype(float) - before).sum(axis=2)
+        before = world.render().astype(float)
+        ys, xs = np.nonzero(change)
+        w = change[ys, xs]
+        centroid = np.array([np.sum(w * xs), np.sum(w * ys)]) / np.sum(w)
+        expected = (world.K @ np.array(q) / q[2])[:2]
+        assert np.linalg.norm(centroid - expected) < FAST_PIXEL_TOL, (q, centroid, expected)
 
 
 @pytest.mark.parametrize("size", [(640, 480), (320, 240)])
 def test_world_points_project_where_k_says(make_world, size):
-    world = make_world(start_x=-2.5, camera_width=size[0], camera_height=size[1])
+    world = make_world(start_x=-2.5, camera_width=size[0], camera_height=size[1],
+                       camera_renderer="pybullet")
     t_world_cam = world.camera_pose()
     # points in the optical frame (x right, y down, z forward) [m]; all above the floor
     points = [(0.0, 0.0, 1.0), (0.2, 0.05, 1.0), (-0.3, -0.15, 1.2), (0.25, -0.2, 0.8)]
@@ -89,10 +125,11 @@ def test_world_points_project_where_k_says(make_world, size):
         assert min(np.linalg.norm(c - expected) for c in centroids) < PIXEL_TOL
 
 
-def test_tag_appears_as_printed_head_on(make_world):
+@pytest.mark.parametrize("renderer", ["fast", "pybullet"])
+def test_tag_appears_as_printed_head_on(make_world, renderer):
     """id 0, with cv2.aruco's corner 0 (the printed image's top-left) at the top-left: neither
     mirrored nor rotated, and every corner where K puts the tag's true corner."""
-    world = make_world(start_x=base_x_for(1.0))
+    world = make_world(start_x=base_x_for(1.0), camera_renderer=renderer)
     corners, marker_id = detect(world.render())
     assert marker_id == tag_image.DEFAULT_ID
     expected = project(world.K, true_tag_in_camera(world), tag_image.tag_corners(0.15))
@@ -108,8 +145,11 @@ def test_tag_appears_as_printed_head_on(make_world):
     (2.0, 0.4, -0.15, NOISE_STDDEV),
 ])
 def test_solvepnp_pose_matches_ground_truth(make_world, distance, y, yaw, noise):
+    """TinyRenderer's hard-edged frames with cv2's sub-pixel corners (the fast renderer's
+    frames are checked against an independent rendering in test_fast_camera_accuracy.py:
+    cv2's corners on smooth edges are biased, which is the detector's business)."""
     world = make_world(start_x=base_x_for(distance), start_y=y, start_yaw=yaw,
-                       camera_noise_stddev=noise)
+                       camera_noise_stddev=noise, camera_renderer="pybullet")
     corners, _ = detect(world.render())
     rvec, tvec = solve_pnp(world.K, corners)
     truth = true_tag_in_camera(world)

@@ -8,7 +8,7 @@ sim time stops after each camera frame until the pipeline answers with a ``cmd_v
 frames nobody subscribes to are not waited for.
 
 Subscribes  cmd_vel (geometry_msgs/Twist): linear.x [m/s], angular.z [rad/s]
-Publishes   /clock (rosgraph_msgs/Clock) every physics step
+Publishes   /clock (rosgraph_msgs/Clock) at ~update_rate and at every camera frame
             odom (nav_msgs/Odometry) ~odometry_frame -> ~robot_base_frame, twist in the child
             tf ~odometry_frame -> ~robot_base_frame; tf_static world -> station, world -> odom
             joint_states (sensor_msgs/JointState) wheel angles [rad] and speeds [rad/s]
@@ -37,7 +37,9 @@ from autocharge.config import ConfigError, check
 from autocharge.ros import params
 from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, numpy_to_image,
                                         sec_to_stamp)
+from autocharge.ros.wall_timeouts import WallTimeouts
 from autocharge.sim.pacing import Pacer
+from autocharge.sim.stagetimer import StageTimer
 from autocharge.sim.world import STATION_X, STATION_YAW, World, WorldConfig
 
 # Odometry covariance, as gazebo_ros_diff_drive fills it: (x, y, z, roll, pitch, yaw) diagonal
@@ -134,6 +136,8 @@ class BridgeNode:
         self.tf_pub = _sync_publisher("/tf", TFMessage)  # what tf2_ros's broadcaster does
         self.tf_static = tf2_ros.StaticTransformBroadcaster()
         self.camera_info = self._camera_info()
+        self.timeouts = WallTimeouts()
+        self.stages = StageTimer()          # wall time per camera frame, by stage
         rospy.on_shutdown(self._on_shutdown)
         self.cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1)
         rospy.loginfo("pybullet_bridge: world ready, robot at (%.3f m, %.3f m, %.3f rad), camera "
@@ -167,15 +171,24 @@ class BridgeNode:
             if cfg.lockstep:
                 t0 = self._await_pipeline()
                 next_camera, next_update = t0 + 1.0 / cfg.camera_rate, t0 + 1.0 / cfg.update_rate
+            stages = self.stages
             while not (self._stopping or rospy.is_shutdown()):
                 t = world.time + self._offset
-                self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
-                if t >= next_camera - half:
+                frame, update = t >= next_camera - half, t >= next_update - half
+                if frame or update:
+                    # /clock only when something is stamped: a publish per physics step cost
+                    # 0.5 ms each, a third of the lockstep loop (measured, 8 subscribers)
+                    stages.start("clock")
+                    self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+                if frame:
+                    stages.cycle()
                     next_camera += 1.0 / cfg.camera_rate
+                    stages.start("state")
                     self._publish_state(t)
                     self._publish_frame(t)  # with lockstep: returns once answered
-                if t >= next_update - half:
+                if update:
                     next_update += 1.0 / cfg.update_rate
+                    stages.start("state")
                     self._publish_state(t)
                 with self._lock:
                     pending, self._pending = self._pending, None
@@ -184,7 +197,9 @@ class BridgeNode:
                     if self._first_cmd:
                         rospy.loginfo("pybullet_bridge: first cmd_vel at t=%.3f s", t)
                         self._first_cmd = False
+                stages.start("physics")
                 world.step()
+                stages.stop()
                 delay = pacer.update(world.time, time.monotonic())
                 if delay > 0.0:
                     time.sleep(delay)
@@ -194,6 +209,10 @@ class BridgeNode:
         finally:
             world.stop()
             world.close()
+            cost = self.stages.summary()
+            if cost:
+                rospy.loginfo("pybullet_bridge: wall time per camera frame [ms] median/mean: %s"
+                              % ", ".join("%s %.2f/%.2f" % (k, m, a) for k, (m, a) in cost.items()))
             rospy.loginfo("pybullet_bridge: wheels stopped, pybullet disconnected at t=%.3f s",
                           world.time)
 
@@ -226,7 +245,10 @@ class BridgeNode:
 
     def _publish_frame(self, t, warn=True):
         stamp = sec_to_stamp(t)
-        image = numpy_to_image(self.world.render(), "rgb8", stamp, self.cfg.camera_frame)
+        self.stages.start("render")
+        rgb = self.world.render()
+        self.stages.start("image_publish")
+        image = numpy_to_image(rgb, "rgb8", stamp, self.cfg.camera_frame)
         self.camera_info.header.stamp = stamp
         self._answered.clear()  # only a cmd_vel from now on answers this frame
         self.info_pub.publish(self.camera_info)  # first: a detector has it when the image comes
@@ -235,11 +257,12 @@ class BridgeNode:
         waiting = self.cfg.lockstep and self.image_pub.get_num_connections() > 0
         if not waiting:
             return False
+        self.stages.start("answer_wait")
         answered = self._answered.wait(self.cfg.lockstep_timeout)
+        self.stages.stop()
         if not answered and warn and not self._stopping:
-            rospy.logwarn_throttle(WARN_PERIOD, "pybullet_bridge: no cmd_vel within %.1f s of "
-                                   "the frame at t=%.3f s: sim time goes on (lockstep)"
-                                   % (self.cfg.lockstep_timeout, t))
+            self.timeouts.expired("no cmd_vel within %.1f s of the frame at t=%.3f s: sim time "
+                                  "went on (lockstep)" % (self.cfg.lockstep_timeout, t))
         return answered
 
     # ---- output ---------------------------------------------------------------------------

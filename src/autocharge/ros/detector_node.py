@@ -26,6 +26,7 @@ from autocharge.config import ConfigError, check
 from autocharge.detection import DetectionInputError, DetectorConfig, TagDetector
 from autocharge.msg import AlvarMarker, AlvarMarkers
 from autocharge.ros import params
+from autocharge.ros.wall_timeouts import WallTimeouts, lookup_transform
 from autocharge.ros.conversions import image_to_numpy, matrix_to_pose, matrix_to_transform, \
     transform_to_matrix
 
@@ -90,6 +91,7 @@ class DetectorNode:
         self.camera = None         # (K, D, width, height) of the latest camera_info
         self.last_stamp = None     # [s] stamp of the last processed frame
         self.seen_ids = set()
+        self.timeouts = WallTimeouts()
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_pub = tf2_ros.TransformBroadcaster()
@@ -155,8 +157,8 @@ class DetectorNode:
         t_out_cam = np.eye(4)
         if used and out_frame != frame:
             try:
-                t_out_cam = transform_to_matrix(self.tf_buffer.lookup_transform(
-                    out_frame, frame, stamp, rospy.Duration(self.cfg.tf_timeout)).transform)
+                t_out_cam = transform_to_matrix(lookup_transform(
+                    self.tf_buffer, out_frame, frame, stamp, self.cfg.tf_timeout, self.timeouts))
             except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
                     tf2_ros.ExtrapolationException) as e:
                 rospy.logwarn_throttle(5.0, "tag_detector: no tf %s -> %s at the image stamp, "

@@ -5,7 +5,6 @@ Subscribes ``ar_pose_marker`` (autocharge/AlvarMarkers), looks up the tag pose i
 stamp, and publishes ``distance_angle`` (autocharge/DistanceAngle) with the same stamp.
 """
 import math
-import time
 from dataclasses import dataclass
 
 import rospy
@@ -17,9 +16,7 @@ from autocharge.geometry import yaw_from_quaternion
 from autocharge.msg import AlvarMarkers, DistanceAngle
 from autocharge.ros import params
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
-
-
-TF_POLL = 0.002  # [s] wall clock between tf checks while waiting
+from autocharge.ros.wall_timeouts import WallTimeouts, lookup_transform
 
 
 @dataclass
@@ -43,15 +40,13 @@ class DistanceAngleNode:
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.pub = rospy.Publisher("distance_angle", DistanceAngle, queue_size=10)
         self.seen = False
+        self.timeouts = WallTimeouts()
         self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5)
 
     def lookup(self, target, source, stamp):
-        """tf at ``stamp``, waiting up to tf_timeout of wall clock. tf2's own timeout sleeps in
-        ROS time, which never wakes while a simulation holds its clock (lockstep start)."""
-        deadline = time.monotonic() + self.cfg.tf_timeout
-        while not self.tf_buffer.can_transform(target, source, stamp) and time.monotonic() < deadline:
-            time.sleep(TF_POLL)
-        return self.tf_buffer.lookup_transform(target, source, stamp).transform
+        """tf at ``stamp``, waiting up to tf_timeout of wall clock."""
+        return lookup_transform(self.tf_buffer, target, source, stamp, self.cfg.tf_timeout,
+                                self.timeouts)
 
     def on_markers(self, msg):
         marker = next((m for m in msg.markers if m.id == self.cfg.marker_id), None)

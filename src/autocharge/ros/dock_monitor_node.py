@@ -1,7 +1,9 @@
 """dock_monitor node (simulation only): judges a docking run from the ground truth.
 
 Subscribes ``ground_truth/odom`` (nav_msgs/Odometry, world -> base_link), ``ground_truth/contact``
-(std_msgs/Bool) and ``docking_state`` (autocharge/DockingState); reads the static transforms
+(std_msgs/Bool), ``docking_state`` (autocharge/DockingState) and ``wall_timeouts``
+(diagnostic_msgs/KeyValue: the expired wall-clock waits of each node, see
+autocharge.ros.wall_timeouts, reported in the result); reads the static transforms
 ``world -> station`` and ``base_link -> camera_link`` once from tf. Publishes ``robot_path``
 (nav_msgs/Path, for rviz's trace) and, when the run ends, ``dock_result`` (std_msgs/String with
 one JSON object, latched), writes it to ``~result_file`` and logs the summary line.
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 
 import rospy
 import tf2_ros
+from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from std_msgs.msg import Bool, String
@@ -24,6 +27,7 @@ from autocharge.evaluation import DockEvaluator, EvaluationConfig, summary_line
 from autocharge.msg import AlvarMarkers, DockingState
 from autocharge.ros import params
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
+from autocharge.ros.wall_timeouts import TOPIC as WALL_TIMEOUTS
 
 
 @dataclass
@@ -54,6 +58,8 @@ class DockMonitorNode:
         self.frames = 0          # camera frames the detector answered
         self.frames_missed = 0   # of those, frames without the station's tag
         self.wall_start = None
+        self.wall_timeouts = {}  # node -> wall-clock waits that expired there
+        self.wall_timeouts_before = {}  # the same when the run started (start-up waits)
         self.sim_start = None
         self.path = Path()
         self.path.header.frame_id = self.cfg.world_frame
@@ -63,6 +69,11 @@ class DockMonitorNode:
         rospy.Subscriber("docking_state", DockingState, self.on_state, queue_size=10)
         rospy.Subscriber("ground_truth/contact", Bool, self.on_contact, queue_size=10)
         rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=10)
+        rospy.Subscriber(WALL_TIMEOUTS, KeyValue, self.on_wall_timeouts, queue_size=20)
+
+    def on_wall_timeouts(self, msg):
+        if self.evaluator.outcome is None:
+            self.wall_timeouts[msg.key] = int(msg.value)
 
     def on_state(self, msg):
         self.phase = msg.phase
@@ -95,6 +106,7 @@ class DockMonitorNode:
         t = msg.header.stamp.to_sec()
         if self.wall_start is None:
             self.wall_start, self.sim_start = time.monotonic(), t
+            self.wall_timeouts_before = dict(self.wall_timeouts)
         t_world_base = pose_to_matrix(msg.pose.pose)
         cam = self.t_station_world @ t_world_base @ self.t_base_camera
         x, y = cam[0, 3], cam[1, 3]
@@ -119,8 +131,10 @@ class DockMonitorNode:
         wall = time.monotonic() - self.wall_start
         rtf = (t - self.sim_start) / wall if wall > 0 else float("nan")
         line = summary_line(outcome, rtf)
+        waits = {k: v - self.wall_timeouts_before.get(k, 0) for k, v in self.wall_timeouts.items()}
         result = dict(outcome._asdict(), docked=outcome.docked, real_time_factor=rtf, summary=line,
-                      frames=self.frames, frames_missed=self.frames_missed)
+                      frames=self.frames, frames_missed=self.frames_missed,
+                      wall_timeouts=sum(waits.values()), wall_timeouts_by_node=waits)
         rospy.loginfo("dock_monitor: %s", line)
         self.result_pub.publish(String(data=json.dumps(result)))
         if self.cfg.result_file:

@@ -19,6 +19,7 @@ import pybullet as p
 
 from autocharge import geometry, kinematics, tag_image
 from autocharge.config import ConfigError, check
+from autocharge.sim import raster
 from autocharge.sim.tag_mesh import write_tag_mesh
 
 STATION_X = -0.04   # [m] world x of the station's front face (and of its `station` frame)
@@ -30,6 +31,10 @@ WHEEL_FRICTION = 1.0  # rubber on floor; the caster gets 0 (it must not drag)
 # [m] torsional (scrub) friction of a tyre's contact: without it the robot's yaw creeps at rest
 # (about 0.2 mrad/s); it costs 3 mN m of torque when turning
 WHEEL_SPINNING_FRICTION = 0.001
+# one light for both renderers: direction towards it (world), ambient and diffuse shares
+LIGHT_DIRECTION = (-1.0, 0.3, 1.0)
+LIGHT_AMBIENT, LIGHT_DIFFUSE = 0.6, 0.4
+RENDERERS = ("fast", "pybullet")
 
 
 @dataclasses.dataclass
@@ -53,6 +58,9 @@ class WorldConfig:
     camera_near_clip: float = 0.02      # [m]
     camera_far_clip: float = 10.0       # [m]
     camera_noise_stddev: float = 0.0    # gaussian pixel noise on the 0..1 intensity scale
+    camera_renderer: str = "fast"       # "fast" (autocharge.sim.raster) or "pybullet" (TinyRenderer)
+    camera_supersampling: int = 2       # [-] fast renderer: canvas size factor (1, 2, 4, 8)
+    camera_blur_sigma: float = 0.0      # [px] gaussian lens blur, 0 = sharp
     tag_size: float = tag_image.DEFAULT_SIZE       # [m] edge of the tag's black square
     tag_id: int = tag_image.DEFAULT_ID              # marker id on the station
     tag_dictionary: str = tag_image.DEFAULT_DICTIONARY
@@ -85,6 +93,14 @@ class WorldConfig:
         self.camera_far_clip = check("camera_far_clip", self.camera_far_clip,
                                      self.camera_near_clip, 1000.0, low_open=True)
         self.camera_noise_stddev = check("camera_noise_stddev", self.camera_noise_stddev, 0.0, 1.0)
+        if self.camera_renderer not in RENDERERS:
+            raise ConfigError("parameter camera_renderer=%r must be one of %s"
+                              % (self.camera_renderer, ", ".join(RENDERERS)))
+        self.camera_supersampling = _integer("camera_supersampling", self.camera_supersampling, 1, 8)
+        if self.camera_supersampling not in (1, 2, 4, 8):
+            raise ConfigError("parameter camera_supersampling=%r must be 1, 2, 4 or 8"
+                              % (self.camera_supersampling,))
+        self.camera_blur_sigma = check("camera_blur_sigma", self.camera_blur_sigma, 0.0, 20.0)
         self.tag_size = check("tag_size", self.tag_size, 0.01, 0.25)
         self.tag_id = _integer("tag_id", self.tag_id, 0, 100000)
         try:
@@ -100,12 +116,15 @@ def _integer(name, value, low, high):
     return int(value)
 
 
-def camera_matrix(width, height, horizontal_fov):
-    """3x3 intrinsics K [px] of pybullet's TinyRenderer image for this camera.
+def camera_matrix(width, height, horizontal_fov, renderer="pybullet"):
+    """3x3 intrinsics K [px] of the rendered image for this camera.
 
-    Square pixels: fx = fy = (w / 2) / tan(hfov / 2); principal point as TinyRenderer renders
-    it, measured (test/sim/test_camera.py): cx = w / 2, cy = h / 2 - 1.
+    Square pixels: fx = fy = (w / 2) / tan(hfov / 2). Principal point: the fast renderer's is
+    the image centre in OpenCV's convention, ((w - 1) / 2, (h - 1) / 2); TinyRenderer's is where
+    it renders it, measured (test/sim/test_camera.py): cx = w / 2, cy = h / 2 - 1.
     """
+    if renderer == "fast":
+        return raster.camera_matrix(width, height, horizontal_fov)
     f = (width / 2.0) / math.tan(horizontal_fov / 2.0)
     return np.array([[f, 0.0, width / 2.0], [0.0, f, height / 2.0 - 1.0], [0.0, 0.0, 1.0]])
 
@@ -217,7 +236,12 @@ class World:
         self._apply_wheels()
 
         w, h = cfg.camera_width, cfg.camera_height
-        self.K = camera_matrix(w, h, cfg.camera_horizontal_fov)
+        self.K = camera_matrix(w, h, cfg.camera_horizontal_fov, cfg.camera_renderer)
+        self._camera = None
+        if cfg.camera_renderer == "fast":
+            self._camera = raster.FastCamera(w, h, cfg.camera_horizontal_fov, cfg.camera_near_clip,
+                                             cfg.camera_far_clip, cfg.camera_supersampling)
+            self._solids, self._bodies = None, 0
         self._proj = p.computeProjectionMatrixFOV(
             math.degrees(vertical_fov(w, h, cfg.camera_horizontal_fov)), w / float(h),
             cfg.camera_near_clip, cfg.camera_far_clip, physicsClientId=c)
@@ -229,6 +253,7 @@ class World:
         dictionary, id and size (absolute path: pybullet cannot resolve package://)."""
         cfg = self.cfg
         obj = write_tag_mesh(mesh_dir, cfg.tag_dictionary, cfg.tag_id, cfg.tag_size)
+        self._pictures = {obj: (cfg.tag_dictionary, cfg.tag_id, cfg.tag_size)}
         tree = ET.parse(cfg.station_urdf)
         found = False
         for link in tree.getroot().iter("link"):
@@ -348,9 +373,67 @@ class World:
         return abs(y[0] - y[1]), 2.0 * radius
 
     # ---- camera ---------------------------------------------------------------------------
+    def _scene_solids(self):
+        """Every visual shape of every body but the robot (its camera sees none of it) as
+        raster solids: boxes, and the tag meshes this world wrote as exact pictures. The bodies
+        are fixed, so this runs once. Other shapes are refused: the pybullet renderer draws
+        them."""
+        c, light = self._client, (LIGHT_DIRECTION, LIGHT_AMBIENT, LIGHT_DIFFUSE)
+        solids = []
+        for body in range(p.getNumBodies(physicsClientId=c)):
+            body = p.getBodyUniqueId(body, physicsClientId=c)
+            if body == self.robot:
+                continue
+            for shape in p.getVisualShapeData(body, physicsClientId=c):
+                link, kind, dims, mesh = shape[1], shape[2], shape[3], shape[4].decode()
+                T = self._body_link_frame(body, link) @ geometry.transform(shape[5], shape[6])
+                name = "%s:%d" % (p.getBodyInfo(body, physicsClientId=c)[1].decode(), link)
+                if kind == p.GEOM_BOX:
+                    solids.append(raster.box_solid(T, dims, shape[7], light, name))
+                elif kind == p.GEOM_MESH and mesh in self._pictures:
+                    dictionary, marker_id, size = self._pictures[mesh]
+                    solids.append(raster.picture_solid(
+                        T, tag_image.tag_cells(dictionary, marker_id),
+                        tag_image.physical_size(size, dictionary), shape[7], (0.0, 0.0, 0.0),
+                        light, name))
+                else:
+                    raise ConfigError("camera_renderer fast draws boxes and tag pictures; %s has "
+                                      "a shape of type %d (%s): use camera_renderer pybullet"
+                                      % (name, kind, mesh or "-"))
+        return solids
+
+    def _body_link_frame(self, body, link):
+        """T_world_link (4x4) of a body's URDF link frame (-1: the base)."""
+        c = self._client
+        if link == -1:
+            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+            dyn = p.getDynamicsInfo(body, -1, physicsClientId=c)
+            return geometry.transform(pos, orn) @ geometry.invert(geometry.transform(dyn[3], dyn[4]))
+        s = p.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=c)
+        return geometry.transform(s[4], s[5])
+
     def render(self):
         """RGB uint8 image (H, W, 3) from camera_link_optical's current pose, with the
-        configured gaussian noise (Gazebo's meaning: stddev on the 0..1 scale, per channel)."""
+        configured lens blur and gaussian noise (Gazebo's meaning: stddev on the 0..1 scale,
+        per channel)."""
+        cfg = self.cfg
+        if self._camera is not None:
+            bodies = p.getNumBodies(physicsClientId=self._client)
+            if bodies != self._bodies:
+                self._solids, self._bodies = self._scene_solids(), bodies
+            rgb = self._camera.render(self._solids, self.camera_pose())
+        else:
+            rgb = self._render_pybullet()
+        if cfg.camera_blur_sigma > 0.0:
+            rgb = cv2.GaussianBlur(rgb, (0, 0), cfg.camera_blur_sigma)
+        if cfg.camera_noise_stddev > 0.0:
+            noise = self._rng.standard_normal(rgb.shape, dtype=np.float32)
+            noisy = rgb + noise * np.float32(255.0 * cfg.camera_noise_stddev) + np.float32(0.5)
+            rgb = np.clip(noisy, 0, 255).astype(np.uint8)
+        return rgb
+
+    def _render_pybullet(self):
+        """TinyRenderer's image (H, W, 3) uint8: the reference renderer."""
         cfg = self.cfg
         # OpenGL camera looks along -z with y up: optical frame times diag(1, -1, -1)
         t_world_gl = self.camera_pose() @ np.diag([1.0, -1.0, -1.0, 1.0])
@@ -358,15 +441,10 @@ class World:
         _, _, rgba, _, _ = p.getCameraImage(
             cfg.camera_width, cfg.camera_height, viewMatrix=view, projectionMatrix=self._proj,
             renderer=p.ER_TINY_RENDERER, shadow=0, flags=p.ER_NO_SEGMENTATION_MASK,
-            lightDirection=[-1.0, 0.3, 1.0], lightAmbientCoeff=0.6, lightDiffuseCoeff=0.4,
-            lightSpecularCoeff=0.0, physicsClientId=self._client)
+            lightDirection=list(LIGHT_DIRECTION), lightAmbientCoeff=LIGHT_AMBIENT,
+            lightDiffuseCoeff=LIGHT_DIFFUSE, lightSpecularCoeff=0.0, physicsClientId=self._client)
         rgba = np.asarray(rgba, dtype=np.uint8).reshape(cfg.camera_height, cfg.camera_width, 4)
-        rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # whole buffer at once: contiguous, fast
-        if cfg.camera_noise_stddev > 0.0:
-            noise = self._rng.standard_normal(rgb.shape, dtype=np.float32)
-            noisy = rgb + noise * np.float32(255.0 * cfg.camera_noise_stddev) + np.float32(0.5)
-            rgb = np.clip(noisy, 0, 255).astype(np.uint8)
-        return rgb
+        return cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # whole buffer at once: contiguous, fast
 
     def close(self):
         """Disconnect pybullet and remove the temporary mesh directory (idempotent)."""

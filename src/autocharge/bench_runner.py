@@ -1,0 +1,188 @@
+"""The Monte-Carlo docking benchmark's runner (``rosrun autocharge benchmark``): no rospy here,
+it starts one roslaunch of launch/sim_docking.launch per attempt (autocharge.simrun), each with
+its own ROS master, in parallel processes, and summarises them (autocharge.benchmark).
+
+Runs are in lockstep, so an attempt's result does not depend on the machine's load or on which
+other attempts run beside it: a run split into shards (``--shard K/N``, on as many machines) and
+merged (``--merge DIR...``) gives the same summary as one run of the same poses, but for the
+wall-clock figures. Every wall-clock wait that expired in an attempt (tf, lockstep) is counted
+in its result and in the summary: a run that did depend on load says so.
+"""
+import argparse
+import glob
+import hashlib
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
+
+from autocharge import benchmark as bm
+from autocharge.simrun import launch_docking
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def commit():
+    """The git commit of the package's checkout, "+dirty" when it has changes; "unknown"
+    outside a git checkout (an installed package)."""
+    try:
+        head = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD"], capture_output=True,
+                              text=True, timeout=10)
+        if head.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return head.stdout.strip() + ("+dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def file_id(path):
+    """``name sha1:<12 hex>`` of a file's content (shards on other hosts have other paths)."""
+    with open(path, "rb") as f:
+        return "%s sha1:%s" % (os.path.basename(path), hashlib.sha1(f.read()).hexdigest()[:12])
+
+
+def run_attempt(i, pose, a, out):
+    """One docking in its own roslaunch (own master port); returns the result dict."""
+    result_file = os.path.join(out, "attempt_%03d.json" % i)
+    if os.path.exists(result_file):
+        os.remove(result_file)
+    args = ["camera_noise_stddev:=%g" % a.noise, "camera_width:=%d" % a.width,
+            "camera_height:=%d" % a.height, "time_limit:=%g" % a.time_limit,
+            "camera_renderer:=" + a.renderer]
+    if a.docking_config:
+        args.append("docking_config:=" + os.path.abspath(a.docking_config))
+    t0 = time.monotonic()
+    launch_docking(pose.x, pose.y, pose.yaw, result_file, os.path.join(out, "log", "%03d" % i),
+                   args, timeout=a.time_limit * 20 + 120)
+    r = {"result": "broken"}
+    if os.path.exists(result_file):
+        with open(result_file) as f:
+            r = json.load(f)
+    r.update(attempt=i, start=pose._asdict(), wall_time=time.monotonic() - t0)
+    with open(result_file, "w") as f:
+        json.dump(r, f, indent=1)
+    return r
+
+
+def progress(done, n, ok, t0):
+    eta = (time.monotonic() - t0) / done * (n - done) if done else float("nan")
+    bar = "#" * int(30 * done / n)
+    sys.stderr.write("\r[%-30s] %d/%d docked %.0f%% ETA %4.0f s" % (bar, done, n, 100.0 * ok / done, eta))
+    sys.stderr.flush()
+
+
+def plot_envelope(results, env, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 6))
+    ax.add_patch(plt.Rectangle((env.tag_x, -0.15), 0.04, 0.30, color="0.3"))
+    ax.axhline(0.0, color="0.6", lw=0.8, ls="--")
+    colours = {"docked": "tab:green"}
+    for r in results:
+        s = r["start"]
+        c = colours.get(r["result"], "tab:red")
+        ax.plot(s["x"], s["y"], "o", color=c, ms=5)
+        ax.arrow(s["x"], s["y"], 0.12 * math.cos(s["yaw"]), 0.12 * math.sin(s["yaw"]), color=c, width=0.004)
+        if r["result"] == "docked":
+            ax.annotate("%.0f" % (abs(r["lateral_error"]) * 1e3), (s["x"], s["y"]), fontsize=6,
+                        xytext=(3, 3), textcoords="offset points")
+        else:
+            ax.annotate(r["result"], (s["x"], s["y"]), fontsize=6, color="tab:red",
+                        xytext=(3, -8), textcoords="offset points")
+    ax.set_aspect("equal")
+    ax.set_xlabel("world x [m]")
+    ax.set_ylabel("world y [m]")
+    ax.set_title("start poses: green docked (label |lateral error| mm), red failed")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def report(s, results, out):
+    """Write summary.json and envelope.png into ``out``; print the table and, last, the
+    machine-readable line."""
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(s, f, indent=1)
+    plot_envelope(results, bm.Envelope(), os.path.join(out, "envelope.png"))
+    print("%-16s %10s %10s %10s" % ("", "median", "p95", "max"))
+    for key, scale, unit in (("lateral_error", 1e3, "mm"), ("heading_error", math.degrees(1), "deg"),
+                             ("distance_error", 1e3, "mm"), ("time", 1, "s"), ("path_length", 1, "m")):
+        st = s[key]
+        print("%-16s %10.2f %10.2f %10.2f  [%s]" % (key, st["median"] * scale, st["p95"] * scale,
+                                                   st["max"] * scale, unit))
+    print("outcomes: %s" % ", ".join("%s %d" % kv for kv in sorted(s["outcomes"].items())))
+    print("wall-clock waits expired: %d in %d attempts (0: the run did not depend on load)"
+          % (s["wall_timeouts"], s["attempts_with_wall_timeouts"]))
+    print(bm.summary_line(s))
+
+
+def merge(dirs, out):
+    summaries, results = [], []
+    for d in dirs:
+        with open(os.path.join(d, "summary.json")) as f:
+            summaries.append(json.load(f))
+        rs = []
+        for path in sorted(glob.glob(os.path.join(d, "attempt_*.json"))):
+            with open(path) as f:
+                rs.append(json.load(f))
+        results.append(rs)
+    s, merged = bm.merge_results(summaries, results)
+    os.makedirs(out, exist_ok=True)
+    for r in merged:
+        with open(os.path.join(out, "attempt_%03d.json" % r["attempt"]), "w") as f:
+            json.dump(r, f, indent=1)
+    report(s, merged, out)
+    return 0
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="benchmark", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=50, help="attempts (default 50)")
+    ap.add_argument("--seed", type=int, default=1, help="seed of the start poses (default 1)")
+    ap.add_argument("--poses", help="CSV (x,y,yaw) or YAML list of start poses in world [m, m, rad]")
+    ap.add_argument("--jobs", type=int, default=max(1, os.cpu_count() or 1),
+                    help="attempts run at once (default: one per core)")
+    ap.add_argument("--noise", type=float, default=0.0, help="camera pixel noise stddev, 0..1 scale")
+    ap.add_argument("--width", type=int, default=640, help="[px] camera width")
+    ap.add_argument("--height", type=int, default=480, help="[px] camera height")
+    ap.add_argument("--renderer", choices=("fast", "pybullet"), default="fast",
+                    help="camera renderer of the simulation (default fast)")
+    ap.add_argument("--docking-config", help="YAML of docking parameters (default config/docking.yaml)")
+    ap.add_argument("--time-limit", type=float, default=120.0, help="[s] sim time per attempt")
+    ap.add_argument("--shard", help="K/N: run only the K-th of N disjoint slices of the attempts")
+    ap.add_argument("--merge", nargs="+", metavar="DIR",
+                    help="merge the shard folders DIR... into --out instead of running")
+    ap.add_argument("--out", default="out/bench", help="output folder")
+    a = ap.parse_args(argv)
+
+    out = os.path.abspath(a.out)
+    if a.merge:
+        return merge(a.merge, out)
+    os.makedirs(out, exist_ok=True)
+    poses = bm.read_poses(a.poses) if a.poses else bm.sample_start_poses(a.n, a.seed, bm.Envelope())
+    indices = list(range(len(poses)))
+    if a.shard:
+        indices = bm.shard_indices(len(poses), bm.parse_shard(a.shard))
+    results, t0 = [], time.monotonic()
+    with ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        futures = [pool.submit(run_attempt, i, poses[i], a, out) for i in indices]
+        for f in as_completed(futures):
+            results.append(f.result())
+            progress(len(results), len(indices), sum(r["result"] == "docked" for r in results), t0)
+    sys.stderr.write("\n")
+    results.sort(key=lambda r: r["attempt"])
+    s = bm.summarize(results)
+    s.update(seed=a.seed, noise=a.noise, width=a.width, height=a.height, renderer=a.renderer,
+             docking_config=file_id(a.docking_config or os.path.join(ROOT, "config", "docking.yaml")),
+             time_limit=a.time_limit, poses_file=file_id(a.poses) if a.poses else "",
+             poses_total=len(poses), shard=a.shard or "", commit=commit(),
+             jobs=a.jobs, wall_time=time.monotonic() - t0)
+    report(s, results, out)
+    return 0
