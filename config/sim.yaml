@@ -59,9 +59,9 @@ station_frame: station
 # "pybullet" (pybullet's TinyRenderer without shadows, the reference, 60-100 ms a frame).
 # camera_info's K and P follow the renderer's principal point. Default fast.
 camera_renderer: fast
-# [-] fast renderer: size factor of its drawing canvas across (twice that down), 1, 2, 4 or 8;
-# 2 puts edges within a few hundredths of a pixel. Default 2.
-camera_supersampling: 2
+# [-] fast renderer: size factor of the scene's drawing canvas across (twice that down): 1, 2,
+# 4 or 8. Tag pictures get a finer canvas of their own whatever this is. Default 1.
+camera_supersampling: 1
 # [px] gaussian blur of the image (a softer lens), 0 = sharp. Default 0.0.
 camera_blur_sigma: 0.0
 # [Hz] sim time. Default 10.

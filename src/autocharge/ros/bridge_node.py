@@ -13,7 +13,8 @@ Publishes   /clock (rosgraph_msgs/Clock) at ~update_rate and at every camera fra
             tf ~odometry_frame -> ~robot_base_frame; tf_static world -> station, world -> odom
             joint_states (sensor_msgs/JointState) wheel angles [rad] and speeds [rad/s]
             ground_truth/odom (nav_msgs/Odometry) world -> base_link
-            ground_truth/contact (std_msgs/Bool) true while the robot touches station or wall
+            ground_truth/contact (std_msgs/Bool, latched, on change) true while the robot
+            touches station or wall
             camera/image_raw (sensor_msgs/Image, rgb8), camera/camera_info (sensor_msgs/CameraInfo)
 The state topics go out at ``~update_rate`` and at the stamp of every camera frame, before it.
 """
@@ -123,6 +124,7 @@ class BridgeNode:
         self._last_stamp = None             # [s] sim time the state topics last went out
         self._offset = 0.0                  # [s] sim time - world time (the lockstep start wait)
         self._contact = False
+        self._contact_sent = False
         self._first_cmd = True
         self._covariance = _covariance()
 
@@ -130,7 +132,8 @@ class BridgeNode:
         self.odom_pub = _sync_publisher("odom", Odometry)
         self.joint_pub = _sync_publisher("joint_states", JointState)
         self.truth_pub = _sync_publisher("ground_truth/odom", Odometry)
-        self.contact_pub = _sync_publisher("ground_truth/contact", Bool)
+        # latched, on change only: a Bool per state update cost a write per subscriber
+        self.contact_pub = rospy.Publisher("ground_truth/contact", Bool, queue_size=1, latch=True)
         self.image_pub = _sync_publisher("camera/image_raw", Image)
         self.info_pub = _sync_publisher("camera/camera_info", CameraInfo)
         self.tf_pub = _sync_publisher("/tf", TFMessage)  # what tf2_ros's broadcaster does
@@ -302,11 +305,12 @@ class BridgeNode:
         js.header.stamp = stamp
         self.joint_pub.publish(js)
         contact = world.in_contact()
-        if contact != self._contact:
-            rospy.loginfo("pybullet_bridge: robot %s the station at t=%.3f s",
-                          "touches" if contact else "no longer touches", t)
-            self._contact = contact
-        self.contact_pub.publish(Bool(data=contact))
+        if contact != self._contact or not self._contact_sent:
+            if contact != self._contact:
+                rospy.loginfo("pybullet_bridge: robot %s the station at t=%.3f s",
+                              "touches" if contact else "no longer touches", t)
+            self._contact, self._contact_sent = contact, True
+            self.contact_pub.publish(Bool(data=contact))
 
     def _odometry(self, stamp, frame, pose, lin, ang, covariance):
         msg = Odometry()

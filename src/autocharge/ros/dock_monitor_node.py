@@ -93,6 +93,8 @@ class DockMonitorNode:
                     self.cfg.world_frame, self.cfg.station_frame, rospy.Time(0)).transform))
                 self.t_base_camera = transform_to_matrix(self.tf_buffer.lookup_transform(
                     self.cfg.base_frame, self.cfg.camera_frame, rospy.Time(0)).transform)
+                # static, read once: stop listening (every /tf message cost both sides time)
+                self.tf_listener.unregister()
             except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
                     tf2_ros.ExtrapolationException) as e:
                 self.t_station_world = None

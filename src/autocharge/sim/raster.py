@@ -252,51 +252,23 @@ def _convex(poly):
     return bool(np.all(turn >= -1e-9) or np.all(turn <= 1e-9))
 
 
-class FastCamera:
-    """Renders solids as seen from a camera pose.
+class _Canvas:
+    """A supersampled drawing surface for image pixels [x0, x0 + w) x [y0, y0 + h): ``sx``
+    canvas columns and ``sy`` canvas rows per image pixel (powers of two)."""
 
-    ``render(solids, T_world_optical)`` returns an RGB uint8 image (H, W, 3); the optical frame
-    has z forward, x right, y down. ``supersampling`` (1, 2, 4 or 8) is the canvas's size
-    factor; the box filter down is exact 2x area reductions, OpenCV's fastest path.
-    """
-
-    def __init__(self, width, height, horizontal_fov, near=0.02, far=10.0, supersampling=2,
-                 background=(1.0, 1.0, 1.0)):
-        if supersampling not in (1, 2, 4, 8):
-            raise ValueError("supersampling=%r must be 1, 2, 4 or 8" % (supersampling,))
-        self.width, self.height = int(width), int(height)
-        self.K = camera_matrix(width, height, horizontal_fov)
-        self.near, self.far = float(near), float(far)
-        self.s = int(supersampling)
-        self.sy = 2 * self.s  # canvas rows per image row: see the module's docstring
-        self.background = tuple(int(round(255 * c)) for c in background)
-        self._canvas = np.empty((self.height * self.sy, self.width * self.s, 3), np.uint8)
-        self._whole = (0, 0), (self._canvas.shape[1], self._canvas.shape[0])
+    def __init__(self, K, x0, y0, w, h, sx, sy, channels=3):
+        self.K, self.x0, self.y0, self.w, self.h, self.sx, self.sy = K, x0, y0, w, h, sx, sy
+        self.pixels = np.zeros((h * sy, w * sx, channels), np.uint8)
 
     def project(self, points_cam):
         """(..., 2) canvas coordinates of camera-frame points (..., 3) [m], z > 0."""
-        K, s = self.K, self.s
-        u = K[0, 0] * points_cam[..., 0] / points_cam[..., 2] + K[0, 2]
-        v = K[1, 1] * points_cam[..., 1] / points_cam[..., 2] + K[1, 2]
+        K = self.K
+        u = K[0, 0] * points_cam[..., 0] / points_cam[..., 2] + K[0, 2] - self.x0
+        v = K[1, 1] * points_cam[..., 1] / points_cam[..., 2] + K[1, 2] - self.y0
         # image pixel u covers [u - 0.5, u + 0.5]: canvas pixel centres at integers
-        return np.stack([(u + 0.5) * s - 0.5, (v + 0.5) * self.sy - 0.5], axis=-1)
+        return np.stack([(u + 0.5) * self.sx - 0.5, (v + 0.5) * self.sy - 0.5], axis=-1)
 
-    def _polygon(self, pts_cam, inward):
-        """Clip (N, 3) camera-frame corners to the near/far planes, project and offset them;
-        canvas polygon or None. Clipped polygons lose their seams (all edges exterior)."""
-        z = pts_cam[:, 2]
-        if np.any(z < self.near) or np.any(z > self.far):
-            pts_cam = clip_polygon(pts_cam, self.near, True)
-            if pts_cam is not None:
-                pts_cam = clip_polygon(pts_cam, self.far, False)
-            if pts_cam is None:
-                return None
-            inward = np.full(len(pts_cam), AA_WIDENING)
-        poly = self.project(pts_cam)
-        area = signed_area2(poly)
-        return offset_polygon(poly, inward, area > 0.0) if abs(area) > EPS else None
-
-    def _fill(self, polys, colour):
+    def fill(self, polys, colour):
         """Fill each polygon (None: skipped): convex ones with cv2.fillConvexPoly, whose
         anti-aliasing is the more exact (measured: edge error std 0.02 against 0.14 canvas px
         of cv2.fillPoly for edges a few degrees off the horizontal)."""
@@ -305,11 +277,69 @@ class FastCamera:
                 continue
             pts = np.round(p * float(1 << SHIFT)).astype(np.int32)
             if _convex(p):
-                cv2.fillConvexPoly(self._canvas, pts, colour, cv2.LINE_AA, SHIFT)
+                cv2.fillConvexPoly(self.pixels, pts, colour, cv2.LINE_AA, SHIFT)
             else:
-                cv2.fillPoly(self._canvas, [pts], colour, cv2.LINE_AA, SHIFT)
+                cv2.fillPoly(self.pixels, [pts], colour, cv2.LINE_AA, SHIFT)
 
-    def _draw_faces(self, solid, visible, quads):
+    def image(self):
+        """The box-filtered image (h, w, channels): exact 2x area reductions, then pairs of
+        rows averaged."""
+        img = self.pixels
+        while img.shape[1] > self.w:
+            img = cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2),
+                             interpolation=cv2.INTER_AREA)
+        while img.shape[0] > self.h:
+            img = cv2.addWeighted(img[0::2], 0.5, img[1::2], 0.5, 0.0)
+        if img.ndim == 2:
+            img = img[:, :, None]
+        return img if img is not self.pixels else img.copy()
+
+
+class FastCamera:
+    """Renders solids as seen from a camera pose.
+
+    ``render(solids, T_world_optical)`` returns an RGB uint8 image (H, W, 3); the optical frame
+    has z forward, x right, y down. The scene is drawn on a canvas ``supersampling`` (1, 2, 4 or
+    8) times the image across and twice that down. Tag pictures, whose edges the detector
+    measures, are drawn on a canvas of their own over their bounding box, finer the smaller they
+    are in the image (``PICTURE_ROWS``), and laid over the image with their coverage; a picture
+    that something in the scene covers is drawn with the scene instead.
+    """
+
+    # [canvas rows] a picture's canvas has at least this many rows (at most 8 per image row)
+    PICTURE_ROWS = 768
+    PICTURE_COLUMNS = 2  # canvas columns per image column of a picture (vertical edges are exact)
+
+    def __init__(self, width, height, horizontal_fov, near=0.02, far=10.0, supersampling=1,
+                 background=(1.0, 1.0, 1.0)):
+        if supersampling not in (1, 2, 4, 8):
+            raise ValueError("supersampling=%r must be 1, 2, 4 or 8" % (supersampling,))
+        self.width, self.height = int(width), int(height)
+        self.K = camera_matrix(width, height, horizontal_fov)
+        self.near, self.far = float(near), float(far)
+        self.s = int(supersampling)
+        self.background = tuple(int(round(255 * c)) for c in background)
+        self._canvas = _Canvas(self.K, 0, 0, self.width, self.height, self.s, 2 * self.s)
+        c = self._canvas.pixels
+        self._whole = (0, 0), (c.shape[1], c.shape[0])
+
+    def _polygon(self, canvas, pts_cam, inward):
+        """Clip (N, 3) camera-frame corners to the near/far planes, project them onto
+        ``canvas`` and offset them; a canvas polygon or None. Clipped polygons lose their seams
+        (all edges exterior)."""
+        z = pts_cam[:, 2]
+        if np.any(z < self.near) or np.any(z > self.far):
+            pts_cam = clip_polygon(pts_cam, self.near, True)
+            if pts_cam is not None:
+                pts_cam = clip_polygon(pts_cam, self.far, False)
+            if pts_cam is None:
+                return None
+            inward = np.full(len(pts_cam), AA_WIDENING)
+        poly = canvas.project(pts_cam)
+        area = signed_area2(poly)
+        return offset_polygon(poly, inward, area > 0.0) if abs(area) > EPS else None
+
+    def _draw_faces(self, canvas, solid, visible, quads):
         """The visible faces (canvas quads (f, 4, 2)) of a convex solid, smallest first. A face
         reaches SEAM_OVERLAP over its edges shared with faces drawn before it (so no background
         shows through the seam) and is cut to the solid's outline (so that reach cannot poke
@@ -328,34 +358,81 @@ class FastCamera:
             poly = offset_polygon(quads[k], inward, area[k] > 0.0)
             if poly is not None:
                 poly = clip_half_planes(poly, normals, offsets + 1e-9)
-            self._fill([poly], solid.colours[visible[k]])
+            canvas.fill([poly], solid.colours[visible[k]])
             drawn.append(visible[k])
+
+    def _draw(self, canvas, solid, R, t, camera, alpha=None):
+        """Draw ``solid``'s visible faces (and a picture's outlines) on ``canvas``; a picture's
+        light square also on ``alpha`` (its coverage), when given."""
+        facing = np.einsum("ij,j->i", solid.normals, camera) - solid.offsets > EPS
+        if not facing.any():
+            return
+        visible = np.flatnonzero(facing)
+        pts = solid.quads[visible] @ R.T + t
+        if len(visible) > 1 and np.all((pts[..., 2] >= self.near) & (pts[..., 2] <= self.far)):
+            self._draw_faces(canvas, solid, visible, canvas.project(pts))
+        else:  # one face, or faces crossing the clip planes: each on its own
+            for k, quad in zip(visible, pts):
+                poly = self._polygon(canvas, quad, np.full(4, AA_WIDENING))
+                canvas.fill([poly], solid.colours[k])
+                if alpha is not None:
+                    alpha.fill([poly], 255)
+        for outline, dark in zip(solid.outlines, solid.outline_dark):
+            canvas.fill([self._polygon(canvas, outline @ R.T + t, np.full(len(outline), AA_WIDENING))],
+                        solid.dark if dark else solid.colours[0])
+
+    def _box(self, solid, R, t):
+        """Image bounding box (x0, y0, x1, y1) [px, ints] of a solid wholly in front of the
+        camera, clipped to the image; None when it is not (or not in the image)."""
+        pts = solid.vertices @ R.T + t
+        if np.any(pts[:, 2] < self.near) or np.any(pts[:, 2] > self.far):
+            return None
+        u = self.K[0, 0] * pts[:, 0] / pts[:, 2] + self.K[0, 2]
+        v = self.K[1, 1] * pts[:, 1] / pts[:, 2] + self.K[1, 2]
+        x0, y0 = max(int(math.floor(u.min() - 1)), 0), max(int(math.floor(v.min() - 1)), 0)
+        x1 = min(int(math.ceil(u.max() + 2)), self.width)
+        y1 = min(int(math.ceil(v.max() + 2)), self.height)
+        return (x0, y0, x1, y1) if x0 < x1 and y0 < y1 else None
 
     def render(self, solids, T_world_optical):
         canvas = self._canvas
-        cv2.rectangle(canvas, *self._whole, self.background, -1)  # a fill: 10x numpy's
+        cv2.rectangle(canvas.pixels, *self._whole, self.background, -1)  # a fill: 10x numpy's
         T_cam_world = np.linalg.inv(T_world_optical)
         R, t = T_cam_world[:3, :3], T_cam_world[:3, 3]
         camera = T_world_optical[:3, 3]
-        for i in draw_order(solids, camera):
-            solid = solids[i]
-            facing = np.einsum("ij,j->i", solid.normals, camera) - solid.offsets > EPS
-            if not facing.any():
-                continue
-            visible = np.flatnonzero(facing)
-            pts = solid.quads[visible] @ R.T + t
-            if len(visible) > 1 and np.all((pts[..., 2] >= self.near) & (pts[..., 2] <= self.far)):
-                self._draw_faces(solid, visible, self.project(pts))
-            else:  # one face, or faces crossing the clip planes: each on its own
-                for k, quad in zip(visible, pts):
-                    self._fill([self._polygon(quad, np.full(4, AA_WIDENING))], solid.colours[k])
-            for outline, dark in zip(solid.outlines, solid.outline_dark):
-                colour = solid.dark if dark else solid.colours[0]
-                self._fill([self._polygon(outline @ R.T + t, np.full(len(outline), AA_WIDENING))],
-                           colour)
-        # exact box filter: 2x area reductions, then pairs of rows averaged
-        img = canvas
-        while img.shape[1] > self.width:
-            img = cv2.resize(img, (img.shape[1] // 2, img.shape[0] // 2),
-                             interpolation=cv2.INTER_AREA)
-        return cv2.addWeighted(img[0::2], 0.5, img[1::2], 0.5, 0.0)
+        order = draw_order(solids, camera)
+        boxes = [self._box(s, R, t) for s in solids]
+        overlays = []
+        for rank, i in enumerate(order):
+            box = boxes[i]
+            covered = box is None or any(
+                boxes[j] is None or _overlap(box, boxes[j]) for j in order[rank + 1:]
+                if not solids[j].outlines)
+            if solids[i].outlines and not covered:
+                overlays.append(i)
+            else:
+                self._draw(canvas, solids[i], R, t, camera)
+        img = canvas.image()
+        for i in overlays:
+            self._overlay(img, solids[i], boxes[i], R, t, camera)
+        return img
+
+    def _overlay(self, img, solid, box, R, t, camera):
+        """Draw a picture over its bounding box on a finer canvas of its own and lay it over
+        ``img`` by its coverage (premultiplied: drawn on black, so each pixel already holds
+        colour x coverage)."""
+        x0, y0, x1, y1 = box
+        sy = 8
+        while sy > 2 and (y1 - y0) * sy > 2 * self.PICTURE_ROWS:
+            sy //= 2
+        colour = _Canvas(self.K, x0, y0, x1 - x0, y1 - y0, self.PICTURE_COLUMNS, sy)
+        alpha = _Canvas(self.K, x0, y0, x1 - x0, y1 - y0, self.PICTURE_COLUMNS, sy, channels=1)
+        self._draw(colour, solid, R, t, camera, alpha)
+        a = alpha.image().astype(np.float32) * np.float32(1.0 / 255.0)
+        region = img[y0:y1, x0:x1]
+        region[...] = np.clip(colour.image() + region * (1.0 - a) + 0.5, 0, 255).astype(np.uint8)
+
+
+def _overlap(a, b):
+    """True when the boxes (x0, y0, x1, y1) intersect."""
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]

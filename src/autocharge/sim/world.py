@@ -59,7 +59,7 @@ class WorldConfig:
     camera_far_clip: float = 10.0       # [m]
     camera_noise_stddev: float = 0.0    # gaussian pixel noise on the 0..1 intensity scale
     camera_renderer: str = "fast"       # "fast" (autocharge.sim.raster) or "pybullet" (TinyRenderer)
-    camera_supersampling: int = 2       # [-] fast renderer: canvas size factor (1, 2, 4, 8)
+    camera_supersampling: int = 1       # [-] fast renderer: canvas size factor (1, 2, 4, 8)
     camera_blur_sigma: float = 0.0      # [px] gaussian lens blur, 0 = sharp
     tag_size: float = tag_image.DEFAULT_SIZE       # [m] edge of the tag's black square
     tag_id: int = tag_image.DEFAULT_ID              # marker id on the station
