@@ -1,6 +1,7 @@
-"""A short benchmark run (the real launch, real pybullet, a real master per attempt): the
-runner must produce a valid summary and per-attempt results. The docking quality itself is
-asserted by the rostests; here the benchmark's plumbing is."""
+"""A short benchmark (the real launch, real pybullet, a real master per attempt): the runner
+produces a valid summary and per-attempt results, and the same poses run as two shards and
+merged give the same figures as one run (lockstep makes every attempt repeatable). The docking
+quality itself is asserted by the rostests; here the benchmark's plumbing is."""
 import json
 import os
 import subprocess
@@ -9,48 +10,81 @@ import sys
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-ATTEMPTS = 2
+BENCHMARK = os.path.join(ROOT, "scripts", "benchmark")
+ATTEMPTS = 3
+# what does not depend on the wall clock: must be equal to the last digit
+DETERMINISTIC = ("result", "lateral_error", "heading_error", "distance_error", "time",
+                 "path_length", "min_clearance", "frames", "frames_missed", "start")
+
+
+def benchmark(*args):
+    proc = subprocess.run([sys.executable, BENCHMARK] + [str(a) for a in args],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=900)
+    assert proc.returncode == 0, proc.stdout.decode()[-3000:]
+    return proc.stdout.decode()
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("bench")
-    # the straight-on pose is known to dock; the second is drawn by the seed
-    poses = out / "poses.csv"
-    poses.write_text("x,y,yaw\n-2.5,0.0,0.0\n-1.6,-0.3,0.1\n")
-    proc = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "benchmark"),
-                           "--poses", str(poses), "--jobs", "2", "--out", str(out)],
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=900)
-    return out, proc
+def runs(tmp_path_factory):
+    top = tmp_path_factory.mktemp("bench")
+    # the straight-on pose is known to dock; the others are near and off the line
+    poses = top / "poses.csv"
+    poses.write_text("x,y,yaw\n-2.5,0.0,0.0\n-1.6,-0.3,0.1\n-1.2,0.25,-0.1\n")
+    single = benchmark("--poses", poses, "--jobs", 2, "--out", top / "single")
+    shards = [top / "shard1", top / "shard2"]
+    for k, out in enumerate(shards, 1):
+        benchmark("--poses", poses, "--jobs", 1, "--shard", "%d/2" % k, "--out", out)
+    merged = benchmark("--merge", shards[0], shards[1], "--out", top / "merged")
+    return top, single, merged
 
 
-def test_runner_exits_cleanly(run):
-    _, proc = run
-    assert proc.returncode == 0, proc.stdout.decode()[-3000:]
+def load(folder, name):
+    with open(os.path.join(str(folder), name)) as f:
+        return json.load(f)
 
 
-def test_summary_is_valid(run):
-    out, proc = run
-    with open(os.path.join(out, "summary.json")) as f:
-        s = json.load(f)
+def test_summary_is_valid(runs):
+    top, out, _ = runs
+    s = load(top / "single", "summary.json")
     assert s["attempts"] == ATTEMPTS
     assert sum(s["outcomes"].values()) == ATTEMPTS
     assert "broken" not in s["outcomes"], s["outcomes"]
     assert 0.0 <= s["success_ci95"][0] <= s["success_rate"] <= s["success_ci95"][1] <= 1.0
     assert s["docked"] >= 1  # the straight-on start
     assert s["lateral_error"]["median"] <= s["lateral_error"]["p95"] <= s["lateral_error"]["max"]
-    last = proc.stdout.decode().strip().splitlines()[-1]
+    assert s["renderer"] == "fast" and s["commit"]
+    last = out.strip().splitlines()[-1]
     assert last.startswith("benchmark: attempts %d docked %d" % (ATTEMPTS, s["docked"]))
-    assert os.path.getsize(os.path.join(out, "envelope.png")) > 1000
+    assert os.path.getsize(str(top / "single" / "envelope.png")) > 1000
 
 
-def test_each_attempt_has_its_result(run):
-    out, _ = run
+def test_each_attempt_has_its_result(runs):
+    top, _, _ = runs
     for i in range(ATTEMPTS):
-        with open(os.path.join(out, "attempt_%03d.json" % i)) as f:
-            r = json.load(f)
+        r = load(top / "single", "attempt_%03d.json" % i)
         assert r["attempt"] == i
-        for key in ("result", "start", "lateral_error", "heading_error", "distance_error",
-                    "time", "path_length", "min_clearance", "frames", "frames_missed"):
+        for key in DETERMINISTIC + ("wall_timeouts", "real_time_factor"):
             assert key in r, key
         assert r["frames"] > 0
+
+
+def test_shards_are_disjoint_and_complete(runs):
+    top, _, _ = runs
+    one = sorted(f for f in os.listdir(str(top / "shard1")) if f.startswith("attempt_"))
+    two = sorted(f for f in os.listdir(str(top / "shard2")) if f.startswith("attempt_"))
+    assert one == ["attempt_000.json", "attempt_002.json"] and two == ["attempt_001.json"]
+
+
+def test_merged_shards_equal_one_run(runs):
+    top, single_out, merged_out = runs
+    for i in range(ATTEMPTS):
+        a, b = load(top / "single", "attempt_%03d.json" % i), load(top / "merged", "attempt_%03d.json" % i)
+        assert {k: a[k] for k in DETERMINISTIC} == {k: b[k] for k in DETERMINISTIC}, i
+    s, m = load(top / "single", "summary.json"), load(top / "merged", "summary.json")
+    for key in ("attempts", "docked", "success_rate", "success_ci95", "outcomes", "lateral_error",
+                "heading_error", "distance_error", "time", "path_length"):
+        assert s[key] == m[key], key
+    assert m["shards"] == 2
+    # the last line differs only in the wall-clock real-time factor
+    strip = lambda text: text.strip().splitlines()[-1].rsplit(" real_time_factor", 1)[0]
+    assert strip(single_out) == strip(merged_out)

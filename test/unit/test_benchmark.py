@@ -69,3 +69,35 @@ def test_poses_file(tmp_path):
     bad.write_text("x,y\n1,2\n")
     with pytest.raises(ValueError):
         bm.read_poses(str(bad))
+
+
+def test_shards_are_disjoint_and_cover_every_attempt():
+    slices = [bm.shard_indices(10, (k, 3)) for k in (1, 2, 3)]
+    assert slices == [[0, 3, 6, 9], [1, 4, 7], [2, 5, 8]]
+    assert bm.parse_shard("2/8") == (2, 8)
+    for bad in ("0/3", "4/3", "x", "1-2"):
+        with pytest.raises(ValueError):
+            bm.parse_shard(bad)
+
+
+def _attempt(i, lateral):
+    return dict(attempt=i, result="docked", lateral_error=lateral, heading_error=0.0,
+                distance_error=0.0, time=20.0, path_length=2.0, real_time_factor=5.0)
+
+
+def test_merge_equals_one_summary_and_refuses_mismatches():
+    run = dict(seed=1, noise=0.0, width=640, height=480, renderer="fast", docking_config="d",
+               time_limit=120.0, poses_file="", poses_total=3, commit="abc", wall_time=10.0)
+    results = [_attempt(0, 0.001), _attempt(1, 0.003), _attempt(2, 0.002)]
+    merged, attempts = bm.merge_results([run, dict(run)], [[results[0], results[2]], [results[1]]])
+    assert [r["attempt"] for r in attempts] == [0, 1, 2]
+    whole = bm.summarize(results)
+    assert merged["lateral_error"] == whole["lateral_error"]
+    assert merged["lateral_error"]["median"] == pytest.approx(0.002, abs=TOL)  # by hand
+    assert merged["wall_time"] == pytest.approx(20.0) and merged["shards"] == 2
+    with pytest.raises(ValueError, match="differ in seed"):
+        bm.merge_results([run, dict(run, seed=2)], [[results[0]], [results[1], results[2]]])
+    with pytest.raises(ValueError, match="overlap"):
+        bm.merge_results([run, run], [[results[0], results[1]], [results[1], results[2]]])
+    with pytest.raises(ValueError, match="missing"):
+        bm.merge_results([run, run], [[results[0]], [results[2]]])

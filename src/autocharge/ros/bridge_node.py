@@ -48,6 +48,7 @@ from autocharge.sim.world import STATION_X, STATION_YAW, World, WorldConfig
 ODOM_COVARIANCE_DIAGONAL = (1e-5, 1e-5, 1e12, 1e12, 1e12, 1e-3)
 GEOMETRY_MISMATCH = 0.001  # [m] wheel parameters further than this from the URDF are warned of
 WARN_PERIOD = 5.0          # [s] throttle of repeated warnings
+LOCKSTEP_START = 1.0       # [s] sim time a lockstep run starts at, whatever the start-up took
 
 
 @dataclasses.dataclass
@@ -223,25 +224,27 @@ class BridgeNode:
         """Lockstep start: keep the world frozen in its start state and send its first frame
         again (with the state it needs) every lockstep_timeout until the pipeline answers, so
         that every run starts the same way however long the other nodes take to come up.
-        Meanwhile the clock runs on in wall time (robot_state_publisher and rospy timers need
-        it to move); sim time is then world time + the wait (``self._offset``). Ground truth is
-        not published while waiting. Returns the sim time [s] the run starts at."""
+        Meanwhile the clock moves on (robot_state_publisher and rospy timers need it to move),
+        but slower and slower, below LOCKSTEP_START: the run itself always starts at sim time
+        LOCKSTEP_START, so every stamp of a run is the same number, to the last digit, however
+        long the start took. Ground truth is not published while waiting. Returns the sim time
+        [s] the run starts at."""
         wall0 = time.monotonic()
         while not (self._stopping or rospy.is_shutdown()):
             waited = time.monotonic() - wall0
-            t = self.world.time + round(waited, 3)
+            t = LOCKSTEP_START * waited / (waited + 1.0)
             self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
             self._publish_state(t, truth=False)
-            if self._publish_frame(t, warn=False):
-                self._offset = t - self.world.time
-                rospy.loginfo("pybullet_bridge: the pipeline answered the first frame after "
-                              "%.1f s: the run starts at t=%.3f s" % (waited, t))
-                return t
-            if waited > self.cfg.startup_timeout:
-                rospy.logwarn("pybullet_bridge: no answer to the first frame within %.0f s: sim "
-                              "time starts anyway" % self.cfg.startup_timeout)
-                self._offset = t - self.world.time
-                return t
+            answered = self._publish_frame(t, warn=False)
+            if answered or waited > self.cfg.startup_timeout:
+                if answered:
+                    rospy.loginfo("pybullet_bridge: the pipeline answered the first frame after "
+                                  "%.1f s: the run starts at t=%.3f s" % (waited, LOCKSTEP_START))
+                else:
+                    rospy.logwarn("pybullet_bridge: no answer to the first frame within %.0f s: "
+                                  "sim time starts anyway" % self.cfg.startup_timeout)
+                self._offset = LOCKSTEP_START - self.world.time
+                return LOCKSTEP_START
             if self.image_pub.get_num_connections() == 0:
                 time.sleep(self.cfg.lockstep_timeout)
         return self.world.time

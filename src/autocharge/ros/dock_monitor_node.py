@@ -29,6 +29,10 @@ from autocharge.ros import params
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
 from autocharge.ros.wall_timeouts import TOPIC as WALL_TIMEOUTS
 
+# every ground-truth sample and frame is judged, however far the monitor lags (a dropped
+# sample would change the path length and could change when the outcome is seen)
+QUEUE = 100000
+
 
 @dataclass
 class MonitorConfig:
@@ -55,8 +59,10 @@ class DockMonitorNode:
         self.t_base_camera = None
         self.phase = "waiting"
         self.contact = False
-        self.frames = 0          # camera frames the detector answered
-        self.frames_missed = 0   # of those, frames without the station's tag
+        # camera frames the detector answered: stamp [s] -> the station's tag was in it. Counted
+        # by stamp between the run's start and end, so that a frame sent again while the
+        # simulation waits for the pipeline, or an answer still in flight, counts the same always
+        self.frames = {}
         self.wall_start = None
         self.wall_timeouts = {}  # node -> wall-clock waits that expired there
         self.wall_timeouts_before = {}  # the same when the run started (start-up waits)
@@ -65,10 +71,10 @@ class DockMonitorNode:
         self.path.header.frame_id = self.cfg.world_frame
         self.path_pub = rospy.Publisher("robot_path", Path, queue_size=1, latch=True)
         self.result_pub = rospy.Publisher("dock_result", String, queue_size=1, latch=True)
-        rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=10)
-        rospy.Subscriber("docking_state", DockingState, self.on_state, queue_size=10)
-        rospy.Subscriber("ground_truth/contact", Bool, self.on_contact, queue_size=10)
-        rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=10)
+        rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=QUEUE)
+        rospy.Subscriber("docking_state", DockingState, self.on_state, queue_size=QUEUE)
+        rospy.Subscriber("ground_truth/contact", Bool, self.on_contact, queue_size=QUEUE)
+        rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=QUEUE)
         rospy.Subscriber(WALL_TIMEOUTS, KeyValue, self.on_wall_timeouts, queue_size=20)
 
     def on_wall_timeouts(self, msg):
@@ -80,8 +86,8 @@ class DockMonitorNode:
 
     def on_markers(self, msg):
         if self.evaluator.outcome is None:
-            self.frames += 1
-            self.frames_missed += not any(m.id == self.cfg.marker_id for m in msg.markers)
+            self.frames[msg.header.stamp.to_sec()] = any(m.id == self.cfg.marker_id
+                                                         for m in msg.markers)
 
     def on_contact(self, msg):
         self.contact = self.contact or msg.data  # latched: a touch is never forgotten
@@ -134,8 +140,9 @@ class DockMonitorNode:
         rtf = (t - self.sim_start) / wall if wall > 0 else float("nan")
         line = summary_line(outcome, rtf)
         waits = {k: v - self.wall_timeouts_before.get(k, 0) for k, v in self.wall_timeouts.items()}
+        frames = [seen for stamp, seen in self.frames.items() if self.sim_start <= stamp <= t]
         result = dict(outcome._asdict(), docked=outcome.docked, real_time_factor=rtf, summary=line,
-                      frames=self.frames, frames_missed=self.frames_missed,
+                      frames=len(frames), frames_missed=frames.count(False),
                       wall_timeouts=sum(waits.values()), wall_timeouts_by_node=waits)
         rospy.loginfo("dock_monitor: %s", line)
         self.result_pub.publish(String(data=json.dumps(result)))
