@@ -5,6 +5,7 @@ Conventions: quaternions are ``(x, y, z, w)`` as in ``geometry_msgs/Quaternion``
 frame ``a`` (so ``T_a_c = T_a_b @ T_b_c``). No ROS imports: the ROS layer converts messages.
 """
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -130,6 +131,26 @@ def invert(t):
 def planar_transform(x, y, yaw):
     """4x4 transform of a pose in the floor plane: position [m], heading [rad]."""
     return transform((x, y, 0.0), quaternion_from_yaw(yaw))
+
+
+class Pose2D(NamedTuple):
+    """A pose in the floor plane: position [m] and heading [rad] of a frame in its parent."""
+    x: float
+    y: float
+    yaw: float
+
+
+def compose(a, b):
+    """Pose2D ``a * b``: ``b`` given in frame ``a``, expressed in ``a``'s parent (as
+    ``T_p_b = T_p_a @ T_a_b`` for 4x4 transforms)."""
+    c, s = math.cos(a.yaw), math.sin(a.yaw)
+    return Pose2D(a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrap_angle(a.yaw + b.yaw))
+
+
+def inverse(a):
+    """Pose2D of the parent in frame ``a`` (``compose(a, inverse(a))`` is the identity)."""
+    c, s = math.cos(a.yaw), math.sin(a.yaw)
+    return Pose2D(-c * a.x - s * a.y, s * a.x - c * a.y, wrap_angle(-a.yaw))
 
 
 def all_finite(*values):

@@ -71,3 +71,24 @@ def test_degenerate_quaternion_is_an_error():
         g.quaternion_to_matrix((0, 0, 0, 0))
     with pytest.raises(ValueError):
         g.yaw_from_quaternion((float("nan"), 0, 0, 1))
+
+
+def test_pose2d_compose_and_inverse_by_hand():
+    # frame a at (1, 2) turned +90 deg; a point 1 m ahead of a (on its x axis) is at (1, 3)
+    a = g.Pose2D(1.0, 2.0, math.pi / 2)
+    p = g.compose(a, g.Pose2D(1.0, 0.0, 0.5))
+    assert (p.x, p.y, p.yaw) == pytest.approx((1.0, 3.0, math.pi / 2 + 0.5), abs=TOL)
+    # inverse: a's x axis is the parent's +y, its y axis the parent's -x, so the parent's
+    # origin, 2 m below and 1 m left of a in the parent, lies 2 m behind a and 1 m to its left
+    i = g.inverse(a)
+    assert (i.x, i.y, i.yaw) == pytest.approx((-2.0, 1.0, -math.pi / 2), abs=TOL)
+    e = g.compose(a, i)
+    assert (e.x, e.y, e.yaw) == pytest.approx((0.0, 0.0, 0.0), abs=TOL)
+
+
+def test_pose2d_compose_matches_the_4x4_transforms():
+    a, b = g.Pose2D(0.3, -1.2, 2.9), g.Pose2D(-0.7, 0.4, -2.5)
+    p = g.compose(a, b)
+    t = g.planar_transform(*a) @ g.planar_transform(*b)
+    assert (p.x, p.y) == pytest.approx((t[0, 3], t[1, 3]), abs=TOL)
+    assert p.yaw == pytest.approx(math.atan2(t[1, 0], t[0, 0]), abs=TOL)
