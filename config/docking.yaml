@@ -29,3 +29,7 @@ tag_timeout: 1.0
 # [-] id of the station's tag: camera frames without it (ar_pose_marker) are answered by
 # holding the last command until tag_timeout. Default 0.
 marker_id: 0
+# which controller docks: "thesis" (the keys above, autocharge.docking) or "smooth" (the keys
+# of config/docking_smooth.yaml, autocharge.smooth_docking; distance_min from this file).
+# Default thesis.
+controller: thesis

@@ -1,0 +1,97 @@
+# docking node, `controller: smooth` (autocharge.smooth_docking; docs/docking_controller.md):
+# the smooth control law of Park and Kuipers 2011 to the docking pose, a staging pose on the
+# tag's perpendicular line, the station pose filtered in odom, retries and typed failures.
+# Keys are the fields of SmoothDockingConfig. distance_min is not here: it is the one docking
+# distance, read from config/docking.yaml. Values tuned in the kinematic loop
+# (tools/tune_docking.py) for a 0.15 m tag, 60 deg camera, starts 0.6-3.5 m.
+
+# --- geometry ---
+# [m] camera_link ahead of base_link (urdf/robot.urdf). Default 0.04.
+camera_x: 0.04
+# [m] staging pose: the camera this far from the tag on its perpendicular line, facing it;
+# approaches that are predicted to fail start from there. Default 1.0.
+staging_distance: 1.0
+
+# --- smooth control law (names as Nav2's graceful controller) ---
+# [-] k_phi (k1): convergence of the target heading onto the line of sight. Default 3.0.
+k_phi: 3.0
+# [-] k_delta (k2): gain steering the robot's heading to the law's virtual heading. Default 2.0.
+k_delta: 2.0
+# [-] beta: slow-down with curvature, v = v_max / (1 + beta |kappa|^lambda). Default 0.4.
+beta: 0.4
+# [-] lambda of that slow-down. Default 2.0.
+lam: 2.0
+# [m] within this of the law's target, v <= v_max r / slowdown_radius. Default 0.25.
+slowdown_radius: 0.25
+# [m] the final approach's target lies this far beyond the docking point (towards the tag), so
+# the law's singular end lies beyond the docking point. Default 0.25.
+target_projection: 0.25
+# [m] ... and at most max(lookahead, lookahead_ratio * distance to it) ahead of base_link along
+# the line, so the robot converges onto the line well before the end. Default 0.3.
+lookahead: 0.3
+# [-] see lookahead. Default 0.5.
+lookahead_ratio: 0.5
+# [m/s] largest linear speed. Default 0.15.
+v_max: 0.15
+# [m/s] smallest linear speed of the law (the curvature limit may cut below it). Default 0.02.
+v_min: 0.02
+# [rad/s] largest angular speed. Default 0.5.
+w_max: 0.5
+# [1/s] final approach: v <= approach_gain * distance left to the docking point. Default 1.0.
+approach_gain: 1.0
+# [m/s] final approach: the speed over the last millimetres. Default 0.01.
+v_creep: 0.01
+# [m] over the last align_distance only the heading is steered (to face the tag). Default 0.05.
+align_distance: 0.05
+# [1/s] there w = -align_gain * heading error. Default 2.0.
+align_gain: 2.0
+
+# --- camera field of view, kept while the tag is needed ---
+# [rad] horizontal field of view of the camera (60 deg). Default 1.0472.
+horizontal_fov: 1.0472
+# [rad] the tag picture's edge stays this far inside the image. Default 0.07.
+fov_margin: 0.07
+# [m] half the tag picture's edge (0.15 m black square plus its white margin). Default 0.09375.
+tag_half_width: 0.09375
+# [s] look-ahead of the field-of-view constraint on the angular speed. Default 0.3.
+fov_horizon: 0.3
+
+# --- tolerances, retries ---
+# [m] |camera off the perpendicular line| accepted at the docking point (estimated). Default 0.004.
+lateral_tolerance: 0.004
+# [rad] |heading error| accepted at the docking point (estimated). Default 0.014.
+heading_tolerance: 0.014
+# [s] how often the approach's end error is predicted again. Default 1.0.
+replan_period: 1.0
+# [-] an approach starts only when its predicted end errors are within this share of the
+# tolerances (an approach under way goes on while within the whole tolerance). Default 0.5.
+plan_share: 0.5
+# [-] how many times the robot backs off to the staging pose and approaches again. Default 3.
+max_retries: 3
+
+# --- perception ---
+# [-] weight of a new tag measurement in the filtered station pose, (0, 1]. Default 0.3.
+filter_coef: 0.3
+# [s] a gap between tag measurements longer than this restarts the station estimate. Default 2.0.
+filter_timeout: 2.0
+# [-] tag measurements taken (standing still) before the first plan. Default 3.
+initial_measurements: 3
+# [s] the tag expected in view but not seen this long: failed_to_detect_dock. Default 1.5.
+tag_timeout: 1.5
+# [m] with the camera this close to the docking point the tag is not needed (odometry carries
+# the estimate). Default 0.10.
+blind_distance: 0.10
+
+# --- search and limits ---
+# [s] stand still this long for a first frame before searching. Default 0.5.
+search_delay: 0.5
+# [rad/s] rotation in place while searching for the tag (+ = counterclockwise). Default 0.4.
+search_speed: 0.4
+# [rad] largest angle turned while searching, then failed_to_detect_dock. Default 6.2832.
+search_angle: 6.2832
+# [s] longest search, then failed_to_detect_dock. Default 30.0.
+search_timeout: 30.0
+# [s] the whole docking, from the first update, then timeout. Default 120.0.
+time_limit: 120.0
+# [s] docked but not charging for this long: retry (then failed_to_charge). Default 5.0.
+wait_charge_timeout: 5.0

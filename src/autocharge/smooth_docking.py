@@ -1,0 +1,537 @@
+"""A docking controller that ends on the charger: a pose-based smooth control law to the docking
+pose, a staging pose on the tag's perpendicular line, the station pose filtered and carried by
+odometry, the camera's field of view kept, retries and typed failures.
+
+Frames: the ``station`` frame of ``autocharge.evaluation`` (floor below the tag centre, x along
+the tag's outward normal, y along the tag's x axis, z up). The docking point is the camera at
+``distance_min`` [m] in front of the tag on its perpendicular line, facing the tag (heading pi);
+base_link is then at ``(distance_min + camera_x, 0, pi)``. The staging pose is the same with
+``staging_distance``. The robot's pose in the station frame comes from odometry and the
+filtered station pose in odom (``autocharge.pose_filter``), never from one raw measurement.
+
+Control law (Park and Kuipers, "A smooth control law for graceful motion of differential
+wheeled mobile robots in 2D environments", ICRA 2011, eqs. 2 and 13; the law of Nav2's
+graceful controller and docking server). Egocentric polar coordinates of the target pose T seen
+from the robot: ``r`` [m] the distance, ``los`` the direction of the line of sight robot -> T,
+``phi = wrap(yaw_T - los)`` the target's heading and ``delta = wrap(yaw_robot - los)`` the
+robot's heading, both against the line of sight (counterclockwise positive). Curvature::
+
+    kappa = -1/r [k_delta (delta - atan(-k_phi phi)) + (1 + k_phi / (1 + (k_phi phi)^2)) sin delta]
+
+``delta* = atan(-k_phi phi)`` is the heading that brings the target heading onto the line of
+sight (the slow subsystem, phi ~ r^k_phi); ``k_delta`` is the gain of the fast subsystem
+that steers delta to it. Speed as Nav2: ``v = v_max / (1 + beta |kappa|^lambda)``, at most
+``v_max r / slowdown_radius``, clamped to [v_min, v_max]; ``w = kappa v``, and when |w| exceeds
+w_max, v is cut so the curvature holds.
+
+Targets. As in Nav2's docking server the final approach aims at the docking pose projected
+``target_projection`` further towards the tag, so that the spiral's singular end (r -> 0) lies
+beyond the docking point. Unlike Nav2 the target also stays at most ``max(lookahead,
+lookahead_ratio * distance)`` ahead of base_link along the line. With the fixed target alone
+the convergence slows down as r shrinks towards target_projection (from the staging pose 20 mm
+off the line: 0.5 mm and 0.6 deg left at the end, by ``predict``); a target that keeps its
+distance makes the law a line follower that converges over a few lookaheads (0.01 mm).
+Over the last ``align_distance`` only the heading is steered (``w = -align_gain * heading
+error``), so the end heading does not carry the law's lead angle. The speed falls with the
+distance left (``approach_gain``, down to ``v_creep``) so the robot stops at the docking point.
+Staging aims at the staging pose projected the same way in the direction of travel; in
+reverse the target moves with the robot once past the staging pose, until the approach from
+there is predicted to succeed.
+
+Field of view, kept explicitly while the tag is needed (staging forwards, final approach): the
+tag's bearing ``b`` in the image must stay within ``b_max = hfov/2 - fov_margin -
+atan(tag_half_width / d)`` (the whole picture inside the image with a margin). With the camera
+``c`` ahead of base_link, ``db/dt = v sin(b) / d - w (1 + c cos(b) / d)``; w is clamped to the
+interval that keeps ``b + fov_horizon db/dt`` inside [-b_max, b_max]. Reversing to the staging
+pose turns the tag away: there the estimate rides on odometry.
+
+States: ``searching`` (no station estimate: rotate in place, at most ``search_angle`` and
+``search_timeout``; stopped while the first ``initial_measurements`` come in), ``staging``
+(to the staging pose, forwards or backwards), ``approach`` (to the docking point),
+``retry`` (back to the staging pose after an end error out of tolerance), ``docked``
+(stopped at the docking point; final when no charging signal is given),
+``waiting_for_charge``, ``charging`` (final), ``failed`` (final, with a typed error).
+Before each approach the same law is run forwards in time from the current estimate
+(``predict``, an ideal unicycle): an approach starts only when the predicted end errors are
+within ``plan_share`` of the tolerances, else the robot goes (or keeps going) to the staging
+pose, in reverse when it is nearer than half the staging distance beyond it. During the
+approach the prediction is repeated every ``replan_period``, and an end error out of tolerance
+(predicted, or measured at the docking distance) backs off to the staging pose (``retry``), at
+most ``max_retries`` times; then FailedToControl. Failures are typed (DockingError and its
+subclasses, each with a ``code``) and returned in the Command, never raised: every exit path
+is a zero-velocity command, and the final states hold until ``reset()``.
+"""
+import math
+from dataclasses import dataclass
+from typing import NamedTuple, Optional
+
+from autocharge.config import ConfigError, check
+from autocharge.extraction import DistanceAngle
+from autocharge.geometry import Pose2D, all_finite, compose, wrap_angle
+from autocharge.kinematics import arc_step
+from autocharge.pose_filter import PoseFilterConfig, StationPoseFilter
+
+SEARCHING, STAGING, APPROACH, RETRY = "searching", "staging", "approach", "retry"
+DOCKED, WAITING_FOR_CHARGE, CHARGING, FAILED = "docked", "waiting_for_charge", "charging", "failed"
+FINAL_STATES = (DOCKED, CHARGING, FAILED)
+MOVING_STATES = (STAGING, APPROACH, RETRY)
+
+
+class DockingError(Exception):
+    """A docking that cannot succeed. ``code`` names it for the ROS layer's result codes."""
+    code = "failed"
+
+
+class FailedToDetectDock(DockingError):
+    """The tag was not found (search exhausted) or not seen while it had to be in view."""
+    code = "failed_to_detect_dock"
+
+
+class FailedToControl(DockingError):
+    """The docking point was not reached within tolerance in 1 + max_retries approaches."""
+    code = "failed_to_control"
+
+
+class FailedToCharge(DockingError):
+    """Docked within tolerance, but charging did not start in 1 + max_retries attempts."""
+    code = "failed_to_charge"
+
+
+class DockingTimeout(DockingError):
+    """The docking took longer than time_limit."""
+    code = "timeout"
+
+
+@dataclass
+class SmoothDockingConfig:
+    distance_min: float = 0.25          # [m] docking point: camera this far in front of the tag
+    camera_x: float = 0.04              # [m] camera_link ahead of base_link (urdf/robot.urdf)
+    staging_distance: float = 1.0       # [m] staging pose: camera this far from the tag, on the line
+    # smooth control law (Park and Kuipers 2011), names as Nav2's
+    k_phi: float = 3.0                  # [-] k1: convergence of the slow subsystem (phi)
+    k_delta: float = 2.0                # [-] k2: gain steering delta to atan(-k_phi phi)
+    beta: float = 0.4                   # [-] slow-down with curvature:
+    lam: float = 2.0                    # [-] v = v_max / (1 + beta |kappa|^lam)
+    slowdown_radius: float = 0.25       # [m] v <= v_max r / slowdown_radius near the target
+    target_projection: float = 0.25     # [m] final approach: target this far beyond the docking point
+    lookahead: float = 0.3              # [m] ... and at most this far ahead of base_link along the
+    lookahead_ratio: float = 0.5        # [-] line, or this fraction of base_link's distance to it
+    v_max: float = 0.15                 # [m/s] largest linear speed
+    v_min: float = 0.02                 # [m/s] smallest linear speed of the law
+    w_max: float = 0.5                  # [rad/s] largest angular speed
+    approach_gain: float = 1.0          # [1/s] final approach: v <= gain * distance left
+    v_creep: float = 0.01               # [m/s] final approach: speed over the last millimetres
+    align_distance: float = 0.05        # [m] over the last of the approach, steer the heading only
+    align_gain: float = 2.0             # [1/s] w = -align_gain * heading error there
+    # field of view
+    horizontal_fov: float = 1.0472      # [rad] camera's horizontal field of view (60 deg)
+    fov_margin: float = 0.07            # [rad] the tag picture's edge stays this far inside the image
+    tag_half_width: float = 0.09375     # [m] half the tag picture's edge (black square + white margin)
+    fov_horizon: float = 0.3            # [s] look-ahead of the field-of-view constraint
+    # tolerances and decisions
+    lateral_tolerance: float = 0.004    # [m] |camera off the line| accepted at the docking point
+    heading_tolerance: float = 0.014    # [rad] |heading error| accepted at the docking point
+    replan_period: float = 1.0          # [s] how often the end error is predicted again
+    plan_share: float = 0.5             # [-] an approach starts when its predicted end errors are
+                                        #     within this share of the tolerances
+    max_retries: int = 3                # [-] approaches again after the first
+    # perception
+    filter_coef: float = 0.3            # [-] weight of a new measurement in the station pose
+    filter_timeout: float = 2.0         # [s] gap after which the station pose estimate restarts
+    initial_measurements: int = 3       # [-] measurements averaged before the first plan
+    tag_timeout: float = 1.5            # [s] tag expected in view but unseen this long: failure
+    blind_distance: float = 0.10        # [m] camera this close to the docking point: tag not needed
+    # search and limits
+    search_delay: float = 0.5           # [s] stand still this long for a first frame before searching
+    search_speed: float = 0.4           # [rad/s] rotation in place while searching (+ = ccw)
+    search_angle: float = 6.2832        # [rad] largest angle turned while searching
+    search_timeout: float = 30.0        # [s] longest search
+    time_limit: float = 120.0           # [s] whole docking, from the first update
+    wait_charge_timeout: float = 5.0    # [s] docked without charging this long: retry
+
+    def __post_init__(self):
+        pos = dict(low=0.0, low_open=True)
+        for name in ("distance_min", "staging_distance", "lookahead", "k_phi", "k_delta",
+                     "slowdown_radius", "v_max", "w_max", "approach_gain", "v_creep",
+                     "lateral_tolerance", "heading_tolerance", "replan_period", "filter_timeout",
+                     "tag_timeout", "search_timeout", "search_delay", "time_limit",
+                     "wait_charge_timeout", "fov_horizon", "tag_half_width"):
+            setattr(self, name, check(name, getattr(self, name), **pos))
+        for name in ("camera_x", "beta", "lam", "target_projection", "lookahead_ratio",
+                     "blind_distance", "align_distance", "align_gain", "search_angle",
+                     "fov_margin"):
+            setattr(self, name, check(name, getattr(self, name), 0.0))
+        self.v_min = check("v_min", self.v_min, 0.0, self.v_max)
+        self.v_creep = check("v_creep", self.v_creep, 0.0, self.v_max, low_open=True)
+        self.search_speed = check("search_speed", self.search_speed)
+        self.horizontal_fov = check("horizontal_fov", self.horizontal_fov, 0.0, math.pi, low_open=True)
+        self.filter_coef = check("filter_coef", self.filter_coef, 0.0, 1.0, low_open=True)
+        self.plan_share = check("plan_share", self.plan_share, 0.0, 1.0, low_open=True)
+        self.max_retries = int(check("max_retries", self.max_retries, 0))
+        self.initial_measurements = int(check("initial_measurements", self.initial_measurements, 1))
+        if self.staging_distance <= self.distance_min:
+            raise ConfigError("parameter staging_distance=%g must be > distance_min=%g"
+                              % (self.staging_distance, self.distance_min))
+        if self.bearing_limit(self.distance_min) <= 0.0:
+            raise ConfigError("the tag picture does not fit into the image at distance_min with "
+                              "fov_margin=%g" % self.fov_margin)
+
+    def bearing_limit(self, distance):
+        """[rad] largest |bearing| of the tag centre keeping the picture inside the image with
+        the margin, at camera distance ``distance`` [m]."""
+        return self.horizontal_fov / 2 - self.fov_margin - math.atan2(self.tag_half_width, distance)
+
+    def docking_pose(self):
+        """Pose2D of base_link at the docking point, station frame."""
+        return Pose2D(self.distance_min + self.camera_x, 0.0, math.pi)
+
+    def staging_pose(self):
+        """Pose2D of base_link at the staging pose, station frame."""
+        return Pose2D(self.staging_distance + self.camera_x, 0.0, math.pi)
+
+
+class TagMeasurement(NamedTuple):
+    stamp: float                   # [s] time the camera frame was taken
+    distance_angle: DistanceAngle  # d [m], theta [rad], epsilon [rad]
+    odom_pose: Pose2D              # base_link in odom at ``stamp``
+
+
+class Command(NamedTuple):
+    state: str
+    linear: float                  # [m/s]
+    angular: float                 # [rad/s]
+    retries: int                   # [-] approaches begun again so far
+    lateral_error: float           # [m] estimated camera offset from the line (NaN: no estimate)
+    heading_error: float           # [rad] estimated heading error against facing the tag
+    distance_error: float          # [m] estimated camera distance beyond the docking point
+    error: Optional[DockingError]  # set in state FAILED
+    message: str                   # why the last state change happened
+
+
+class PolarCoordinates(NamedTuple):
+    r: float      # [m]
+    phi: float    # [rad] target heading against the line of sight
+    delta: float  # [rad] robot heading against the line of sight
+
+
+def egocentric_polar(robot, target):
+    """Park and Kuipers's (r, phi, delta) of ``target`` seen from ``robot`` (Pose2Ds, one frame)."""
+    dx, dy = target.x - robot.x, target.y - robot.y
+    los = math.atan2(dy, dx)
+    return PolarCoordinates(math.hypot(dx, dy), wrap_angle(target.yaw - los),
+                            wrap_angle(robot.yaw - los))
+
+
+def curvature(polar, k_phi, k_delta):
+    """[1/m] Park and Kuipers's curvature for polar coordinates (r > 0)."""
+    r, phi, delta = polar
+    return -(k_delta * (delta - math.atan(-k_phi * phi))
+             + (1.0 + k_phi / (1.0 + (k_phi * phi) ** 2)) * math.sin(delta)) / r
+
+
+def tag_view(cfg, robot):
+    """(distance [m], bearing [rad]) of the tag centre from the camera of a base_link pose in
+    the station frame; bearing > 0: the tag left of the image centre."""
+    cam = compose(robot, Pose2D(cfg.camera_x, 0.0, 0.0))
+    return math.hypot(cam.x, cam.y), wrap_angle(math.atan2(-cam.y, -cam.x) - cam.yaw)
+
+
+def camera_errors(cfg, robot):
+    """(lateral [m], heading [rad], distance [m]) of the camera against the docking point, as
+    ``autocharge.evaluation``: station-frame y, wrap(yaw - pi), x - distance_min."""
+    cam = compose(robot, Pose2D(cfg.camera_x, 0.0, 0.0))
+    return cam.y, wrap_angle(cam.yaw - math.pi), cam.x - cfg.distance_min
+
+
+def smooth_command(cfg, robot, target, backward=False, keep_view=False, v_cap=math.inf):
+    """(v [m/s], w [rad/s]) of the control law from ``robot`` to ``target`` (station frame).
+
+    ``backward``: drive in reverse (the law for the robot turned by pi, v negated).
+    ``keep_view``: clamp w so the tag stays in the image (module docstring).
+    ``v_cap`` [m/s]: a further limit on |v|, the curvature kept.
+    """
+    flip = math.pi if backward else 0.0
+    polar = egocentric_polar(Pose2D(robot.x, robot.y, robot.yaw + flip),
+                             Pose2D(target.x, target.y, target.yaw + flip))
+    if polar.r < 1e-6:
+        return 0.0, 0.0
+    kappa = curvature(polar, cfg.k_phi, cfg.k_delta)
+    v = cfg.v_max / (1.0 + cfg.beta * abs(kappa) ** cfg.lam)
+    v = min(v, cfg.v_max * polar.r / cfg.slowdown_radius)
+    v = min(max(v, cfg.v_min), cfg.v_max, v_cap)
+    w = kappa * v
+    if abs(w) > cfg.w_max:
+        w = math.copysign(cfg.w_max, w)
+        v = w / kappa
+    if backward:
+        v = -v
+    if keep_view:
+        w = min(max(keep_in_view(cfg, robot, v, w), -cfg.w_max), cfg.w_max)
+    return v, w
+
+
+def keep_in_view(cfg, robot, v, w):
+    """w clamped so that the tag's predicted bearing stays within the limit (module docstring)."""
+    d, b = tag_view(cfg, robot)
+    limit = max(cfg.bearing_limit(d), 0.0)
+    drift = v * math.sin(b) / d
+    gain = 1.0 + cfg.camera_x * math.cos(b) / d
+    t = cfg.fov_horizon
+    w_low = (b - limit) / t / gain + drift / gain
+    w_high = (b + limit) / t / gain + drift / gain
+    return min(max(w, w_low), w_high)
+
+
+class PredictedEnd(NamedTuple):
+    reached: bool          # the docking distance was reached with the tag kept in view
+    lateral_error: float   # [m] at the end, camera
+    heading_error: float   # [rad]
+    time: float            # [s]
+
+
+def predict(cfg, robot, dt=0.1, horizon=60.0):
+    """Run the final approach forwards in time from ``robot`` (station frame) on an ideal
+    unicycle: where and how it would end (no noise, no acceleration limit)."""
+    target = _approach_target(cfg)
+    t = 0.0
+    view_slack = math.radians(2.0)  # [rad] the clamp acts over fov_horizon; allow its lag
+    while t < horizon:
+        lateral, heading, distance = camera_errors(cfg, robot)
+        if distance <= 0.0:
+            return PredictedEnd(True, lateral, heading, t)
+        d, b = tag_view(cfg, robot)
+        if abs(b) > cfg.bearing_limit(d) + view_slack:
+            return PredictedEnd(False, lateral, heading, t)
+        v, w = _approach_command(cfg, robot, target, distance)
+        robot = arc_step(robot, v * dt, w * dt)
+        t += dt
+    return PredictedEnd(False, lateral, heading, t)
+
+
+def _approach_target(cfg):
+    dock = cfg.docking_pose()
+    return Pose2D(dock.x - cfg.target_projection, 0.0, dock.yaw)
+
+
+def _approach_command(cfg, robot, target, distance_left):
+    """The final approach: the law towards the projected target, slowing down with the distance
+    left [m]; over the last align_distance the heading alone is steered to face the tag."""
+    v_cap = max(cfg.v_creep, cfg.approach_gain * distance_left)
+    ahead = max(cfg.lookahead, cfg.lookahead_ratio * (robot.x - target.x))
+    target = Pose2D(max(target.x, robot.x - ahead), target.y, target.yaw)
+    v, w = smooth_command(cfg, robot, target, keep_view=True, v_cap=v_cap)
+    if distance_left < cfg.align_distance:
+        heading = camera_errors(cfg, robot)[1]
+        w = min(max(-cfg.align_gain * heading, -cfg.w_max), cfg.w_max)
+    return v, w
+
+
+def _end_within_tolerance(cfg, lateral, heading, share=1.0):
+    """Both errors within ``share`` of their tolerances."""
+    return (abs(lateral) <= share * cfg.lateral_tolerance
+            and abs(heading) <= share * cfg.heading_tolerance)
+
+
+class SmoothDockingController:
+    """``update(t, measurement_or_None, odom_pose, charging=None) -> Command`` once per control
+    cycle; time ``t`` [s] on the clock of the stamps."""
+
+    def __init__(self, config=None):
+        self.config = config or SmoothDockingConfig()
+        c = self.config
+        self.filter = StationPoseFilter(PoseFilterConfig(c.filter_coef, c.filter_timeout), c.camera_x)
+        self.reset()
+
+    def reset(self):
+        """Forget the station estimate and start a new docking with the next update."""
+        self.filter.reset()
+        self.state = SEARCHING
+        self.retries = 0             # [-]
+        self.error = None            # type: Optional[DockingError]
+        self.message = "started"
+        self.start_time = None       # [s]
+        self.state_time = None       # [s] when the current state began
+        self.next_plan_time = None   # [s] when the end error is predicted next
+        self.backward = False        # staging in reverse
+        self.searched = 0.0          # [rad] turned while searching
+        self.last_yaw = None         # [rad] odom yaw at the last update
+        self.unseen_since = None     # [s] tag expected in view but not seen since
+        self.rejected = 0            # [-] measurements refused (non-finite, out of order)
+        self.prediction = None       # type: Optional[PredictedEnd]
+
+    def update(self, t, measurement, odom_pose, charging=None):
+        """One control cycle. ``measurement``: a TagMeasurement that came in since the last
+        cycle, or None. ``odom_pose``: base_link's Pose2D in odom now. ``charging``: the
+        charger's state (True/False), or None when no charging signal exists (then the docking
+        ends in ``docked``). Raises ValueError for non-finite ``t`` or ``odom_pose``."""
+        if not all_finite(t, tuple(odom_pose)):
+            raise ValueError("smooth docking: non-finite time %r or odom pose %r" % (t, odom_pose))
+        c = self.config
+        odom_pose = Pose2D(*odom_pose)
+        if self.start_time is None:
+            self.start_time = self.state_time = t
+        if self.state == SEARCHING and self.last_yaw is not None:
+            self.searched += abs(wrap_angle(odom_pose.yaw - self.last_yaw))
+        self.last_yaw = odom_pose.yaw
+        seen = False
+        if measurement is not None:
+            try:
+                self.filter.update(measurement.stamp, measurement.distance_angle,
+                                   Pose2D(*measurement.odom_pose))
+                seen = True
+            except (ValueError, TypeError):
+                self.rejected += 1
+        if self.state not in FINAL_STATES and t - self.start_time > c.time_limit:
+            self._fail(DockingTimeout("no docking within time_limit %.0f s" % c.time_limit))
+        robot = self.filter.robot_in_station(odom_pose)
+        if self.state == SEARCHING:
+            w = self._search(t, robot)
+            if self.state == SEARCHING:
+                return self._command(0.0, w, robot)
+        if self.state in MOVING_STATES and self._tag_missing(t, robot, seen):
+            self._fail(FailedToDetectDock("tag expected in view but not seen for %.1f s"
+                                          % c.tag_timeout))
+        if self.state == WAITING_FOR_CHARGE:
+            self._wait_for_charge(t, charging)
+        elif self.state == APPROACH:
+            self._check_approach(t, robot, charging)
+        elif self.state in (STAGING, RETRY):
+            self._check_staging(t, robot)
+        v, w = self._drive(robot) if self.state in MOVING_STATES else (0.0, 0.0)
+        return self._command(v, w, robot)
+
+    # ---- transitions ----------------------------------------------------------------------
+    def _search(self, t, robot):
+        """Angular speed [rad/s] of the search; plans once the station was seen often enough."""
+        c = self.config
+        if self.filter.count >= c.initial_measurements:
+            self._plan(t, robot, "station seen %d times" % self.filter.count)
+            return 0.0
+        if self.filter.age(t) <= c.tag_timeout or t - self.start_time < c.search_delay:
+            return 0.0  # stand still while the first measurements come in
+        if self.searched >= c.search_angle or t - self.start_time >= c.search_delay + c.search_timeout:
+            self._fail(FailedToDetectDock("no tag after turning %.2f rad in %.1f s"
+                                          % (self.searched, t - self.start_time)))
+            return 0.0
+        if robot is not None:  # seen, then lost: turn towards where it was
+            return math.copysign(c.search_speed, tag_view(c, robot)[1])
+        return c.search_speed
+
+    def _plan(self, t, robot, why):
+        """Approach directly when the predicted end is within tolerance, else stage first."""
+        if self._predicted_ok(t, robot):
+            self._enter(APPROACH, t, "%s; %s" % (why, self._prediction_text()))
+            return
+        # closer than half the staging distance beyond the staging pose: too little room to
+        # converge onto the line forwards
+        s = self.config.staging_pose()
+        self.backward = robot.x < s.x + 0.5 * self.config.staging_distance
+        self._enter(STAGING, t, "%s; %s: to the staging pose %s"
+                    % (why, self._prediction_text(), "in reverse" if self.backward else "forwards"))
+
+    def _check_staging(self, t, robot):
+        s = self.config.staging_pose()
+        if self.backward:
+            if robot.x >= s.x and self._predicted_ok(t, robot):
+                self._enter(APPROACH, t, "staging line passed in reverse; " + self._prediction_text())
+            elif robot.x > s.x + self.config.staging_distance:
+                self.backward = False  # not aligned after that far: come back forwards
+                self.message = "staging: not aligned in reverse, forwards again"
+            return
+        if robot.x <= s.x:  # through the staging line forwards
+            if self._predicted_ok(t, robot):
+                self._enter(APPROACH, t, "staging line reached; " + self._prediction_text())
+            else:
+                self._retry(t, FailedToControl, "staging line reached; " + self._prediction_text())
+        elif t >= self.next_plan_time and self._predicted_ok(t, robot):
+            self._enter(APPROACH, t, self._prediction_text())
+
+    def _check_approach(self, t, robot, charging):
+        c = self.config
+        lateral, heading, distance = camera_errors(c, robot)
+        if distance <= 0.0:
+            if not _end_within_tolerance(c, lateral, heading):
+                self._retry(t, FailedToControl, "end error %.1f mm %.2f deg out of tolerance"
+                            % (lateral * 1e3, math.degrees(heading)))
+            elif charging is None:
+                self._enter(DOCKED, t, "docked")
+            else:
+                self._enter(WAITING_FOR_CHARGE, t, "docked, waiting for charge")
+        elif t >= self.next_plan_time and distance > c.blind_distance:
+            if not self._predicted_ok(t, robot, share=1.0):
+                self._retry(t, FailedToControl, self._prediction_text())
+
+    def _wait_for_charge(self, t, charging):
+        if charging:
+            self._enter(CHARGING, t, "charging")
+        elif t - self.state_time > self.config.wait_charge_timeout:
+            self._retry(t, FailedToCharge, "not charging %.1f s after docking"
+                        % self.config.wait_charge_timeout)
+
+    def _retry(self, t, error_type, why):
+        if self.retries >= self.config.max_retries:
+            self._fail(error_type("%s after %d retries" % (why, self.retries)))
+            return
+        self.retries += 1
+        self.backward = True
+        self._enter(RETRY, t, "retry %d: %s" % (self.retries, why))
+
+    def _enter(self, state, t, why):
+        self.state, self.state_time, self.message = state, t, why
+        self.unseen_since = None
+        self.backward = self.backward and state in (STAGING, RETRY)
+        self.next_plan_time = t + self.config.replan_period
+
+    def _fail(self, error):
+        self.state, self.error, self.message = FAILED, error, "%s: %s" % (error.code, error)
+
+    # ---- helpers --------------------------------------------------------------------------
+    def _predicted_ok(self, t, robot, share=None):
+        """Predict the approach's end from ``robot``: within ``share`` of the tolerances?
+        Starting an approach asks for plan_share, going on with one for the whole tolerance."""
+        c = self.config
+        self.prediction = p = predict(c, robot)
+        self.next_plan_time = t + c.replan_period
+        return p.reached and _end_within_tolerance(c, p.lateral_error, p.heading_error,
+                                                   c.plan_share if share is None else share)
+
+    def _prediction_text(self):
+        p = self.prediction
+        return "predicted end %s %.1f mm %.2f deg" % ("reached" if p.reached else "not reached",
+                                                       p.lateral_error * 1e3,
+                                                       math.degrees(p.heading_error))
+
+    def _drive(self, robot):
+        """(v [m/s], w [rad/s]) of the moving state for base_link pose ``robot`` (station frame)."""
+        c = self.config
+        if self.state == APPROACH:
+            distance = camera_errors(c, robot)[2]
+            return _approach_command(c, robot, _approach_target(c), distance)
+        s = c.staging_pose()
+        # The law's target lies target_projection beyond the staging pose, in the direction of
+        # travel. In reverse it moves along with the robot once past the staging pose, so that
+        # the robot keeps converging onto the line until the approach is predicted to succeed.
+        if self.backward:
+            target = Pose2D(max(robot.x, s.x) + c.target_projection, 0.0, s.yaw)
+        else:
+            target = Pose2D(s.x - c.target_projection, 0.0, s.yaw)
+        return smooth_command(c, robot, target, backward=self.backward, keep_view=not self.backward)
+
+    def _tag_missing(self, t, robot, seen):
+        """True once the tag should have been in view for tag_timeout without being seen."""
+        c = self.config
+        d, b = tag_view(c, robot)
+        expected = (abs(b) <= c.bearing_limit(d) and d > c.distance_min + c.blind_distance
+                    and not self.backward)
+        if seen or not expected:
+            self.unseen_since = None
+            return False
+        if self.unseen_since is None:
+            self.unseen_since = t
+        return t - self.unseen_since > c.tag_timeout
+
+    def _command(self, v, w, robot):
+        nan = float("nan")
+        lateral, heading, distance = camera_errors(self.config, robot) if robot else (nan, nan, nan)
+        return Command(self.state, v, w, self.retries, lateral, heading, distance, self.error,
+                       self.message)
