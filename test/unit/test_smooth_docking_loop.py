@@ -1,0 +1,170 @@
+"""The smooth docking controller in the kinematic closed loop (autocharge.sim.kinematic): it docks
+from representative starts of the issue-8 envelope (camera 0.6-3.5 m from the tag, up to 25 deg
+off its perpendicular line, the tag in view with a 10 deg margin), where the thesis controller
+fails near and off the line; and it fails with the right typed error when it must."""
+import math
+
+import pytest
+
+from autocharge import smooth_docking as sd
+from autocharge.geometry import Pose2D, wrap_angle
+from autocharge.sim.kinematic import (KinematicConfig, KinematicWorld, ThesisLoop, run_docking,
+                                      sample_starts, start_pose)
+
+LATERAL_TOLERANCE = 0.005              # [m] camera off the perpendicular line at the end
+HEADING_TOLERANCE = math.radians(1.0)  # [rad]
+DISTANCE_TOLERANCE = 0.01              # [m] camera from distance_min along the line (the
+                                       #     charging pad allows 20 mm radially)
+STOPPED = 1e-9                         # [m/s] speed at the end of a run
+CLEARANCE_MIN = 0.0                    # [m] no part of the robot beyond the tag plane
+DEG = math.radians(1.0)
+
+
+def assert_docked(run):
+    assert run.state == sd.DOCKED, run
+    assert abs(run.lateral_error) <= LATERAL_TOLERANCE, run
+    assert abs(run.heading_error) <= HEADING_TOLERANCE, run
+    assert abs(run.distance_error) <= DISTANCE_TOLERANCE, run
+    assert run.min_clearance > CLEARANCE_MIN, run
+    assert run.speed < STOPPED, run
+    # the field-of-view constraint: driving forwards, the tag never left the image
+    assert run.frames_missed == 0, run
+
+
+@pytest.mark.parametrize("distance, theta_deg, bearing_deg", [
+    (3.5, 0, 0), (3.5, 25, 20), (3.5, 25, -20), (3.5, -25, 20), (2.0, -15, -10), (1.5, 10, -15),
+    (0.6, 0, 0), (0.6, 0, 20),
+    # near and far off the line, heading just keeping the tag in view: the thesis's weak spot
+    (0.7, 25, 20), (0.7, -25, -20), (0.6, 25, -20), (1.0, -25, 20),
+])
+def test_docks_from_representative_starts(distance, theta_deg, bearing_deg):
+    start = start_pose(distance, theta_deg * DEG, bearing_deg * DEG)
+    assert_docked(run_docking(sd.SmoothDockingController(), start, seed=7))
+
+
+def test_the_thesis_controller_fails_the_near_off_axis_start():
+    # the baseline: same loop, same start, the two-phase controller ends far off the pad
+    start = start_pose(0.7, 25 * DEG, 20 * DEG)
+    run = run_docking(ThesisLoop(), start, seed=7)
+    assert abs(run.lateral_error) > 10 * LATERAL_TOLERANCE or run.state != sd.DOCKED
+
+
+def test_docks_from_seeded_starts_over_the_envelope():
+    c = sd.SmoothDockingController()
+    for i, start in enumerate(sample_starts(30, seed=11)):
+        assert_docked(run_docking(c, start, seed=100 + i))
+
+
+def test_docks_with_more_noise_latency_and_odometry_drift():
+    sim = KinematicConfig(distance_noise=0.03, angle_noise=0.005, orientation_noise=0.01,
+                          latency=0.2, odom_drift=0.02)
+    c = sd.SmoothDockingController()
+    for i, start in enumerate(sample_starts(10, seed=12)):
+        assert_docked(run_docking(c, start, sim, seed=200 + i))
+
+
+def test_searches_when_the_tag_is_not_in_view_at_the_start():
+    # camera 1.5 m from the tag, the tag 120 deg to the right of the image centre
+    run = run_docking(sd.SmoothDockingController(), start_pose(1.5, 10 * DEG, -120 * DEG), seed=3)
+    assert run.states[0] == sd.SEARCHING
+    assert_docked(run)
+
+
+def test_no_tag_anywhere_fails_to_detect_the_dock_after_one_turn():
+    sim = KinematicConfig(covered_after=0.0)
+    cfg = sd.SmoothDockingConfig()
+    start = start_pose(1.5, 0.0, 0.0)
+    controller = sd.SmoothDockingController(cfg)
+    run = run_docking(controller, start, sim, seed=3)
+    assert run.state == sd.FAILED and run.error_code == "failed_to_detect_dock"
+    assert run.states == [sd.SEARCHING, sd.FAILED] and run.speed < STOPPED
+    # it turned the search angle (one turn), not more than one cycle beyond: 0.4 rad/s * 0.1 s
+    assert controller.searched == pytest.approx(cfg.search_angle, abs=0.05)
+
+
+def test_tag_covered_during_the_approach_stops_with_failed_to_detect_dock():
+    sim = KinematicConfig(covered_after=5.0)
+    run = run_docking(sd.SmoothDockingController(), start_pose(2.5, 0.0, 0.0), sim, seed=3)
+    assert run.state == sd.FAILED and run.error_code == "failed_to_detect_dock"
+    assert sd.APPROACH in run.states
+    # covered at 5 s, tag_timeout 1.5 s, measurements 0.1 s late: the failure at about 6.5 s
+    assert 6.3 <= run.time <= 6.9
+    assert run.distance_error > 1.0 and run.speed < STOPPED  # stopped far from the station
+
+
+def test_charges_when_the_charger_says_so():
+    def on_pad(lateral, heading, distance):  # a pad with the issue's 20 mm, 5 deg tolerances
+        return math.hypot(lateral, distance) < 0.02 and abs(heading) < math.radians(5)
+    run = run_docking(sd.SmoothDockingController(), start_pose(0.7, 25 * DEG, 20 * DEG), seed=5,
+                      charging_at=on_pad)
+    assert run.state == sd.CHARGING
+    assert run.states[-3:] == [sd.APPROACH, sd.WAITING_FOR_CHARGE, sd.CHARGING]
+
+
+def test_a_charger_that_starts_late_costs_one_retry():
+    visits = []
+
+    def second_visit(lateral, heading, distance):  # charges only from the second arrival on
+        here = abs(distance) < 0.02
+        if here and (not visits or not visits[-1]):
+            visits.append(True)
+        elif not here and visits and visits[-1]:
+            visits.append(False)
+        return here and len(visits) >= 3
+    cfg = sd.SmoothDockingConfig(wait_charge_timeout=2.0)
+    run = run_docking(sd.SmoothDockingController(cfg), start_pose(1.5, 0.0, 0.0), seed=5,
+                      charging_at=second_visit)
+    assert run.state == sd.CHARGING and run.retries == 1
+    assert sd.RETRY in run.states
+
+
+def test_never_charging_fails_to_charge_after_max_retries():
+    cfg = sd.SmoothDockingConfig(wait_charge_timeout=1.0, max_retries=1)
+    run = run_docking(sd.SmoothDockingController(cfg), start_pose(1.0, 0.0, 0.0), seed=5,
+                      charging_at=lambda *errors: False)
+    assert run.state == sd.FAILED and run.error_code == "failed_to_charge" and run.retries == 1
+
+
+def test_time_limit_fails_with_timeout():
+    cfg = sd.SmoothDockingConfig(time_limit=5.0)
+    run = run_docking(sd.SmoothDockingController(cfg), start_pose(3.0, 0.0, 0.0), seed=5)
+    assert run.state == sd.FAILED and run.error_code == "timeout"
+    assert run.time == pytest.approx(5.1, abs=0.11)
+
+
+# ---- the loop's own model --------------------------------------------------------------------
+def world_at(distance, theta, bearing, **kwargs):
+    import numpy as np
+    return KinematicWorld(KinematicConfig(**kwargs), start_pose(distance, theta, bearing),
+                          np.random.default_rng(0))
+
+
+def test_tag_visibility_by_hand():
+    # f = 320 / tan(30 deg) = 554.26 px. Head-on at 0.25 m the picture's half edge 0.09375 m
+    # is 207.8 px high: inside 240 - 5 px. At 0.21 m it is 247.4 px: out of the image.
+    assert world_at(0.25, 0.0, 0.0).tag_visible()
+    assert not world_at(0.21, 0.0, 0.0).tag_visible()
+    # 2 m away: the picture's far edge at bearing b + atan(0.09375 / 2) = b + 2.68 deg must stay
+    # within atan(315 / 554.26) = 29.61 deg: b = 26.8 deg is in, b = 27.1 deg is out
+    assert world_at(2.0, 0.0, math.radians(26.8)).tag_visible()
+    assert not world_at(2.0, 0.0, math.radians(27.1)).tag_visible()
+    # behind the tag plane, or covered: never
+    assert not world_at(2.0, 0.0, 0.0, covered_after=0.0).tag_visible()
+
+
+def test_measurement_without_noise_is_the_true_relation():
+    w = world_at(1.2, 0.2, 0.1, distance_noise=0.0, angle_noise=0.0, orientation_noise=0.0)
+    d, theta, epsilon = w.frame()
+    assert (d, theta, epsilon) == pytest.approx((1.2, 0.2, 0.1), abs=1e-9)  # epsilon = theta - b
+
+
+def test_wheels_ramp_at_the_acceleration_limit_and_odometry_follows():
+    w = world_at(2.0, 0.0, 0.0)
+    start = w.pose
+    w.step(0.1, 0.0, 0.1)
+    # both rims ramp 1 m/s^2 to 0.1 m/s in 0.1 s: 0.5 * 1 * 0.1^2 = 5 mm (Euler steps of 0.01 s:
+    # 0.01 * (0.01 + 0.02 + ... + 0.1) = 5.5 mm)
+    travelled = math.hypot(w.pose.x - start.x, w.pose.y - start.y)
+    assert travelled == pytest.approx(0.0055, abs=1e-9)
+    assert w.odom == pytest.approx(Pose2D(0.0055, 0.0, 0.0), abs=1e-9)
+    assert wrap_angle(w.pose.yaw - start.yaw) == pytest.approx(0.0, abs=1e-12)
