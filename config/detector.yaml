@@ -13,23 +13,36 @@ max_frequency: 30.0
 # maxErroneousBitsInBorderRate: the fraction of the marker's cells that may read wrong in its
 # black border. Default 0.35 (ar_track_alvar uses 0.08, which costs range here).
 max_new_marker_error: 0.35
-# [-] ar_track_alvar's tracking gate; here (no frame-to-frame tracking) the pose-ambiguity gate:
-# when the two IPPE solutions differ by more than max_flip_angle, the pose is withheld unless
-# (e_best + corner_noise) / (e_other + corner_noise) <= max_track_error. Default 0.4.
-max_track_error: 0.4
+# [-] ar_track_alvar's tracking gate: the previous confident pose of a tag is used to tell its
+# orientation from the mirror one only while the tag moved less than this fraction of its range
+# (0.2 = 20 cm at 1 m) since. Default 0.2.
+max_track_error: 0.2
 # cv2.aruco dictionary of the tag. Default DICT_APRILTAG_36h11.
 dictionary: DICT_APRILTAG_36h11
+# corners: edge_lines (lines fitted to the black border's edges, intersected: unbiased) or
+# subpix (cv2.aruco's CORNER_REFINE_SUBPIX: corners sit inward, range about 0.8 % long).
+# Default edge_lines.
+corner_refinement: edge_lines
 # [px] RMS corner reprojection error above which no pose is published. Default 1.5.
 max_reprojection_error: 1.5
-# [px] corner error floor in the ambiguity ratio (errors below it are noise). Default 0.1.
-corner_noise: 0.1
-# [rad] the two IPPE solutions closer than this count as one pose (no ambiguity). Default 0.15.
+# [px] corner noise floor (print, lens model) added to the edge fits' own scatter when the two
+# pose solutions are weighed and in the covariance. Default 0.05.
+corner_noise: 0.05
+# [rad] the two IPPE pose solutions closer than this count as one pose. Default 0.15.
 max_flip_angle: 0.15
-# [px] shortest tag side below which a pose is only published if the two IPPE solutions agree
-# (within max_flip_angle). Default 20.0.
-min_side: 20.0
-# also publish ambiguous poses (position good, rotation possibly mirrored), flagged with
-# confidence 0; for consumers that use only the tag's position. Default false.
-publish_ambiguous: false
-# [s] how long to wait for tf image frame -> output_frame at the image stamp. Default 0.1.
+# [-] posterior probability of the orientation (against the mirror pose) from which a pose is
+# published as confident (confidence > 0, on tf). Default 0.999.
+min_probability: 0.999
+# [rad] spread of the orientation predicted from the tag's previous confident pose. Default 0.1.
+track_sigma: 0.1
+# [s] a previous pose older than this is not used. Default 0.5.
+max_track_age: 0.5
+# fixed frame (e.g. odom) whose tf gives the camera's motion between frames, to carry the
+# previous pose along; empty = the camera counts as still between frames. Default "".
+odom_frame: ""
+# publish every decoded tag, also those whose orientation is not trusted (confidence 0: position
+# good, rotation possibly mirrored; never on tf), as ar_track_alvar does. Default true.
+publish_ambiguous: true
+# [s] how long to wait for tf image frame -> output_frame (and odom_frame) at the image stamp.
+# Default 0.1.
 tf_timeout: 0.1

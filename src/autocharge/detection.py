@@ -1,15 +1,26 @@
 """AR tag detection and pose (the part of ar_track_alvar's ``individualMarkersNoKinect`` the
-docking needs, thesis 4.2.1): find the station's square marker in a camera image and give its
-pose in the camera's optical frame.
+docking needs, thesis 4.2.1): find square markers in a camera image and give their pose, with a
+confidence and a covariance, in the camera's optical frame.
 
-Detection is cv2.aruco (any predefined dictionary, AprilTag 36h11 by default) with sub-pixel
-corner refinement; the pose is solvePnP's IPPE_SQUARE (general IPPE where that returns NaN),
-which has two solutions for a square: the tag turned one way or the mirror way. Picking the
-wrong one flips the tag's yaw, which would steer the docking the wrong way, so a pose is only
-given out when the two solutions agree (within ``max_flip_angle``), or the better one fits
-clearly better (``max_ambiguity``) on a tag large enough in the image to tell (``min_side``).
-``Detection.reason`` says why a pose was withheld. The position of a withheld ambiguous pose
-is still good (both solutions share it): ``Detection.T_best``.
+Detection is cv2.aruco (any predefined dictionary, AprilTag 36h11 by default), told to keep
+contours that reach the image border, so a tag whose white margin ends there is found too.
+Corners: by default the
+black square's four edges are each fitted with a line through sub-pixel edge points (the
+gradient-weighted centre of the intensity step across the edge, row by row or column by
+column, corner neighbourhoods left out) and adjacent lines intersected, which is unbiased on
+anti-aliased and blurred images; cv2.aruco's own sub-pixel corners (``subpix``) sit inward of
+the true corners and make the range long.
+
+The pose is solvePnP's IPPE_SQUARE (general IPPE where that returns NaN), which has two
+solutions for a square: the tag turned one way or the mirror way. Which one is right is weighed
+on evidence: each solution's corner residuals against the corner noise (the edge fits' own
+scatter, floored by ``corner_noise``), and, when given, the previous confident pose of the same
+tag (moved by the camera's own motion when known). ``Detection.probability`` is the posterior
+probability that the published orientation is right (within ``max_flip_angle``); under
+``min_probability`` the pose is ``ambiguous``: its position is good, its rotation may be
+mirrored. ``Detection.covariance`` is the pose covariance (corner noise through the projection
+Jacobian, plus the other solution's weight times its offset: an ambiguous pose says so in its
+orientation variance).
 
 Tag frame (ar_track_alvar's): origin at the tag centre, x right, y up, z out of the tag face
 towards the camera. Optical frame: z forward, x right, y down.
@@ -24,6 +35,8 @@ import numpy as np
 from autocharge import geometry, tag_image
 from autocharge.config import ConfigError, check
 
+CORNER_REFINEMENTS = ("edge_lines", "subpix")
+
 
 class DetectionInputError(ValueError):
     """The image or the camera model cannot be used (wrong shape or type, NaN, bad K)."""
@@ -34,15 +47,20 @@ class DetectorConfig:
     """Parameters of TagDetector (units in the comments)."""
     marker_size: float = tag_image.DEFAULT_SIZE   # [m] edge of the tag's black square
     dictionary: str = tag_image.DEFAULT_DICTIONARY  # cv2.aruco dictionary name
+    corner_refinement: str = "edge_lines"  # edge_lines (line fits to the border) or subpix
+    #                                       (cv2.aruco's CORNER_REFINE_SUBPIX)
     max_reprojection_error: float = 1.5   # [px] RMS corner reprojection error above which no pose
-    max_ambiguity: float = 0.4            # [-] ambiguity (see Detection) above which two
-    #                                       differing IPPE solutions count as indistinguishable
-    corner_noise: float = 0.1             # [px] corner error floor added to both IPPE errors
-    #                                       before their ratio: below it a ratio is only noise
+    corner_noise: float = 0.05            # [px] corner noise floor (model error: print, lens)
+    #                                       added to the edge fits' own scatter
     max_flip_angle: float = 0.15          # [rad] rotation between the two IPPE solutions up to
-    #                                       which they count as the same pose (no ambiguity)
-    min_side: float = 20.0                # [px] shortest tag side below which two differing
-    #                                       solutions are never told apart
+    #                                       which they count as the same pose
+    min_probability: float = 0.999        # [-] posterior probability of the orientation below
+    #                                       which the pose is ambiguous
+    track_sigma: float = 0.1              # [rad] spread of the orientation predicted from the
+    #                                       previous confident pose of the same tag
+    max_track_age: float = 0.5            # [s] previous pose older than this is not used
+    max_track_error: float = 0.2          # [-] previous pose not used when the position moved
+    #                                       more than this fraction of the range
     max_border_error_rate: float = 0.35   # [-] fraction of wrong border cells cv2.aruco accepts
 
     def __post_init__(self):
@@ -51,35 +69,46 @@ class DetectorConfig:
             tag_image.dictionary(self.dictionary)
         except (ValueError, TypeError, AttributeError) as e:
             raise ConfigError("parameter dictionary: %s" % (e,))
+        if self.corner_refinement not in CORNER_REFINEMENTS:
+            raise ConfigError("parameter corner_refinement=%r is not one of %s"
+                              % (self.corner_refinement, ", ".join(CORNER_REFINEMENTS)))
         self.max_reprojection_error = check("max_reprojection_error",
                                             self.max_reprojection_error, 0.0, low_open=True)
-        self.max_ambiguity = check("max_ambiguity", self.max_ambiguity, 0.0, 1.0)
-        self.corner_noise = check("corner_noise", self.corner_noise, 0.0)
+        self.corner_noise = check("corner_noise", self.corner_noise, 0.0, low_open=True)
         self.max_flip_angle = check("max_flip_angle", self.max_flip_angle, 0.0, math.pi)
-        self.min_side = check("min_side", self.min_side, 0.0)
+        self.min_probability = check("min_probability", self.min_probability, 0.5, 1.0)
+        self.track_sigma = check("track_sigma", self.track_sigma, 0.0, low_open=True)
+        self.max_track_age = check("max_track_age", self.max_track_age, 0.0)
+        self.max_track_error = check("max_track_error", self.max_track_error, 0.0, 1.0)
         self.max_border_error_rate = check("max_border_error_rate",
                                            self.max_border_error_rate, 0.0, 1.0)
 
 
 @dataclasses.dataclass
 class Detection:
-    """One decoded tag. Use ``T_optical_tag`` (None unless ``ok``); ``T_best`` is there for a
-    consumer that needs only the position: when ``ambiguous`` its rotation may be mirrored."""
+    """One decoded tag. ``T_best`` is its pose whenever one was found; ``T_optical_tag`` only
+    when ``ok`` (the orientation is trusted too). When ``ambiguous`` the position of ``T_best``
+    is good but its rotation may be the mirror one; ``covariance`` says by how much."""
     id: int
     corners: np.ndarray                   # [px] 4x2, TL, TR, BR, BL of the black square
     side: float                           # [px] shortest side of the quadrilateral
-    T_best: Optional[np.ndarray]          # 4x4 tag -> optical frame [m], the better IPPE
-    #                                       solution; None when no finite pose in front
-    reprojection_error: float             # [px] RMS, of T_best
-    ambiguity: float                      # [-] (e_best + noise) / (e_other + noise), 0..1
-    flip_angle: float                     # [rad] rotation between the two IPPE solutions
-    confidence: int                       # [%] 0..100, see TagDetector.pose_from_corners
-    ambiguous: bool = False               # the two solutions differ and cannot be told apart
+    T_best: Optional[np.ndarray] = None   # 4x4 tag -> optical frame [m], the more probable
+    #                                       IPPE solution; None when no finite pose in front
+    reprojection_error: float = float("nan")  # [px] RMS per coordinate, of T_best
+    corner_sigma: float = float("nan")    # [px] corner noise the probability was weighed with
+    flip_angle: float = float("nan")      # [rad] rotation between the two IPPE solutions
+    probability: float = 0.0              # [-] posterior that T_best's orientation is right
+    #                                       (within max_flip_angle)
+    tracked: bool = False                 # the previous pose of this tag was used as a prior
+    covariance: Optional[np.ndarray] = None  # 6x6 of (x, y, z [m], rotation about x, y, z [rad])
+    #                                       in the optical frame (ROS PoseWithCovariance order)
+    confidence: int = 0                   # [%] 0..100: 0 unless ok, else 100 probability fit
+    ambiguous: bool = False               # the orientation is not trusted (probability low)
     reason: str = ""                      # why the pose is not ok; "" when it is
 
     @property
     def ok(self):
-        """True when the pose passed every gate and may be used."""
+        """True when the pose passed every gate, orientation included, and may be used."""
         return self.T_best is not None and not self.reason
 
     @property
@@ -137,93 +166,331 @@ def rotation_angle(r_a, r_b):
     return float(math.acos(max(-1.0, min(1.0, c))))
 
 
+def _undistort(points, K, D):
+    """Image points (N x 2) [px] as the ideal pinhole K would see them (unchanged if D is 0)."""
+    if not D.any():
+        return points
+    return cv2.undistortPoints(points.reshape(-1, 1, 2), K, D, P=K).reshape(-1, 2)
+
+
+def _distort(points, K, D):
+    """Inverse of _undistort: ideal pinhole points (N x 2) [px] into the distorted image."""
+    if not D.any():
+        return points
+    rays = np.column_stack([points, np.ones(len(points))]) @ np.linalg.inv(K).T
+    return cv2.projectPoints(rays, np.zeros(3), np.zeros(3), K, D)[0].reshape(-1, 2)
+
+
+def _line_fits(starts, labels, major, minor, weights):
+    """Least-squares minor = a + b major over each run of points (run i starts at starts[i];
+    ``labels`` gives each point's run; weights 0/1). Returns (a, b, residual variance [px^2],
+    count); count < 3 marks a line that could not be fitted."""
+    wm = weights * major
+    n, sr, srr, sx, srx = np.add.reduceat(
+        np.stack([weights, wm, wm * major, weights * minor, wm * minor]), starts, axis=1)
+    det = n * srr - sr * sr
+    good = (n >= 3) & (det > 1e-9)
+    b = np.where(good, n * srx - sr * sx, 0.0) / np.where(good, det, 1.0)
+    a = np.where(good, sx - b * sr, 0.0) / np.maximum(n, 1.0)
+    resid = minor - a[labels] - b[labels] * major
+    var = np.add.reduceat(weights * resid * resid, starts) / np.maximum(n - 2.0, 1.0)
+    return a, b, var, np.where(good, n, 0.0)
+
+
+def edge_line_corners(gray, corners, K=None, D=None, cells=8, iterations=1, max_rows=40):
+    """Corners (4 x 2) [px] of the black square re-estimated from its edges, and their noise
+    [px] (per coordinate), or None when an edge cannot be fitted.
+
+    ``corners`` (TL, TR, BR, BL, e.g. cv2.aruco's, within about a pixel) give each edge's rough
+    place. Along an edge, every pixel row (an edge steeper than 45 deg) or column crosses it
+    (at most ``max_rows`` of them, evenly spread); across a window of 2m + 1 pixels there, the
+    differences of neighbouring pixels towards the dark square (negative ones, from the inner
+    cells or the margin's outer edge, cut to 0) weigh the half-pixel positions between them:
+    their weighted mean is where the intensity step sits. For an edge of any blur that is
+    symmetric across it, and for the box-filtered step of a camera pixel, that is the edge
+    itself. Rows within m + 2 px of a corner are left out (the other edge and the corner's
+    rounding). A line is fitted through these points, the windows re-centred on it
+    ``iterations`` times, and adjacent lines intersected. With lens distortion (``K``, ``D``)
+    the points are undistorted before the final fit and the corners distorted back. The window
+    m is 1..3 px, less than half a cell (``cells`` across the square), so it holds one edge.
+    """
+    c = np.asarray(corners, dtype=np.float64).reshape(4, 2)
+    pts = c.tolist()
+    h, w = gray.shape
+    cx, cy = sum(p[0] for p in pts) / 4.0, sum(p[1] for p in pts) / 4.0
+    sides = [math.hypot(pts[i - 3][0] - pts[i][0], pts[i - 3][1] - pts[i][1]) for i in range(4)]
+    m = int(min(3, max(1, math.floor(0.125 * sum(sides) / cells))))
+    if min(sides) < 4.0:
+        return None
+    # per edge, in its (major, minor) axes: major the image axis it runs along (v for a
+    # steep edge, whose rows cross it), minor the other; the flat pixel index is
+    # major * stride_major + minor * stride_minor
+    vertical, lines0, rows, per_edge = [], [], [], []
+    for i in range(4):
+        (x0, y0), (x1, y1) = pts[i], pts[i - 3]
+        vert = abs(y1 - y0) >= abs(x1 - x0)
+        a0, b0, a1, b1 = (y0, x0, y1, x1) if vert else (x0, y0, x1, y1)
+        slope = (b1 - b0) / (a1 - a0)
+        c_major, c_minor = (cy, cx) if vert else (cx, cy)
+        inside = 1.0 if c_minor > b0 + (c_major - a0) * slope else -1.0   # towards the centre
+        lo, hi = math.ceil(min(a0, a1) + m + 2), math.floor(max(a0, a1) - m - 2)
+        if hi - lo < 2:
+            return None
+        n = int(min(hi - lo + 1, max_rows))    # evenly spread, whole pixels apart
+        rows.append(lo + np.rint(np.arange(n) * ((hi - lo) / (n - 1.0))))
+        vertical.append(vert)
+        lines0.append((b0 - a0 * slope, slope))
+        per_edge.append((w if vert else 1, 1 if vert else w, h if vert else w,
+                         w if vert else h, inside))
+    counts = [len(r) for r in rows]
+    labels = np.repeat(np.arange(4), counts)
+    starts = np.cumsum(counts) - counts
+    major = np.concatenate(rows)
+    stride_major, stride_minor, major_end, limit, sign = (
+        np.repeat(np.array(col, dtype=float if j == 4 else np.intp), counts)
+        for j, col in enumerate(zip(*per_edge)))
+    inside_rows = (major >= 0) & (major < major_end)
+    base_major = np.clip(major, 0, major_end - 1).astype(np.intp) * stride_major
+    a, b = (np.array(col) for col in zip(*lines0))
+    minor = a[labels] + b[labels] * major
+    pixels = gray.ravel()
+    sign = sign[:, None]
+    for it in range(iterations + 1):
+        # the first pass, around the rough corners, looks one pixel further to each side
+        half = m + 1 if it == 0 else m
+        offsets = np.arange(-half, half + 1)
+        mids = offsets[:-1] + 0.5                        # between neighbouring pixels
+        window = offsets * stride_minor[:, None]
+        base = np.rint(minor).astype(np.intp)
+        valid = inside_rows & (base >= half) & (base < limit - half)
+        base[~valid] = half
+        vals = pixels.take((base_major + base * stride_minor)[:, None] + window)
+        g = np.diff(vals.astype(np.float32), axis=1) * sign
+        np.minimum(g, 0.0, out=g)                   # steps towards the dark inside are < 0
+        step = g.sum(axis=1)
+        pos = base + (g @ mids) / np.minimum(step, -1e-6)
+        # a row whose step is weak crosses no clean edge (a corner, occlusion, the image edge)
+        mean_step = (np.add.reduceat(step * valid, starts)
+                     / np.maximum(np.add.reduceat(valid.astype(float), starts), 1.0))
+        keep = (valid & (step < 0.5 * mean_step[labels])).astype(np.float64)
+        a, b, var, n = _line_fits(starts, labels, major, pos, keep)
+        if n.min() < 3:
+            return None
+        minor = a[labels] + b[labels] * major
+    if K is not None and D is not None and np.any(D):
+        vert = np.repeat(vertical, counts)
+        image_pts = np.where(vert[:, None], np.column_stack([pos, major]),
+                             np.column_stack([major, pos]))
+        und = _undistort(image_pts, K, D)
+        und_major, und_minor = np.where(vert, und[:, 1], und[:, 0]), np.where(vert, und[:, 0],
+                                                                             und[:, 1])
+        a, b, var, n = _line_fits(starts, labels, und_major, und_minor, keep)
+        if n.min() < 3:
+            return None
+    # lines (lu, lv, -a) . (u, v, 1) = 0 from minor = a + b major; corner i = edges i - 1, i
+    coef = [(1.0, -bi, -ai) if vert else (-bi, 1.0, -ai)
+            for vert, ai, bi in zip(vertical, a.tolist(), b.tolist())]
+    out = []
+    for i in range(4):
+        (pu, pv, pc), (lu, lv, lc) = coef[i - 1], coef[i]
+        den = pu * lv - pv * lu
+        if abs(den) < 1e-12:
+            return None
+        out.append(((pv * lc - pc * lv) / den, (pc * lu - pu * lc) / den))
+    out = np.array(out)
+    if K is not None and D is not None:
+        out = _distort(out, K, D)
+    if not np.all(np.isfinite(out)) or np.max(np.abs(out - c)) > 3.0:
+        return None
+    # a fitted line's end is known to 2 sigma / sqrt(n) of its points' scatter
+    sigma = float(np.sqrt(np.mean(4.0 * var / n)))
+    return out, sigma
+
+
+def _jacobian(rot, t, points, K):
+    """8 x 6 derivative of the 4 projected corners (u0, v0, u1, ...) [px] by the pose (x, y, z
+    [m], rotation [rad] about the optical axes at the tag origin), as PoseWithCovariance
+    orders it: d(exp([w]) q + t) / dw = -[q]x, so a row r of d(u, v) / d(position) gives
+    (q x r) for the rotation."""
+    q = points @ rot.T                               # corner offsets from the tag origin
+    x, y, z = (q + t).T
+    qx, qy, qz = q.T
+    iz = 1.0 / z
+    du_dx, du_dz = K[0, 0] * iz, -K[0, 0] * x * iz * iz
+    dv_dy, dv_dz = K[1, 1] * iz, -K[1, 1] * y * iz * iz
+    jac = np.zeros((8, 6))
+    jac[0::2, 0], jac[0::2, 2] = du_dx, du_dz
+    jac[1::2, 1], jac[1::2, 2] = dv_dy, dv_dz
+    jac[0::2, 3], jac[0::2, 4], jac[0::2, 5] = qy * du_dz, qz * du_dx - qx * du_dz, -qy * du_dx
+    jac[1::2, 3], jac[1::2, 4], jac[1::2, 5] = qy * dv_dz - qz * dv_dy, -qx * dv_dz, qx * dv_dy
+    return jac
+
+
+def _rotation_vector(rot):
+    """Rotation vector [rad] of a 3x3 rotation."""
+    return cv2.Rodrigues(np.asarray(rot, dtype=np.float64))[0].ravel()
+
+
 class TagDetector:
-    """Finds tags of one dictionary and estimates their pose (see the module docstring)."""
+    """Finds tags of one dictionary and estimates their pose (see the module docstring).
+
+    ``detect`` is the update: given the image's time ``t`` [s] it remembers each tag's last
+    confident pose and weighs the next frame's two pose solutions against it."""
 
     def __init__(self, config=None):
         self.config = config if config is not None else DetectorConfig()
         params = cv2.aruco.DetectorParameters()
-        # sub-pixel corners: without them depth is biased long on hard-edged (rendered) images
-        params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+        if self.config.corner_refinement == "subpix":
+            params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
         params.maxErroneousBitsInBorderRate = self.config.max_border_error_rate
+        # cv2.aruco drops every candidate with a contour point within 3 px of the image edge,
+        # and with it a tag whose white margin reaches there. On 300 test images (a quarter
+        # with the margin within 4 px of the edge) it found 77 % at 3 px, 99.7 % at 0, 96 %
+        # with the image padded by 8 px of replicated edge pixels
+        params.minDistanceToBorder = 0
+        # adaptive thresholds with windows of 5 and 15 px instead of 3, 13 and 23: as many
+        # tags found on test images (clean, noisy, low contrast, blurred, bright background;
+        # more on dim ones: 198 against 78 of 300) in two thirds of the time
+        params.adaptiveThreshWinSizeMin = 5
+        params.adaptiveThreshWinSizeMax = 15
+        params.adaptiveThreshWinSizeStep = 10
         self._aruco = cv2.aruco.ArucoDetector(tag_image.dictionary(self.config.dictionary), params)
         self._object = tag_image.tag_corners(self.config.marker_size).astype(np.float64)
+        self._cells = tag_image.cells(self.config.dictionary)
+        self._tracks = {}      # id -> (t [s], T_fixed_tag 4x4) of the last confident pose
 
-    def detect(self, image, K, D=None, color="rgb"):
+    def detect(self, image, K, D=None, color="rgb", t=None, T_fixed_camera=None):
         """Tags in ``image`` (gray, RGB(A), or BGR(A) with color="bgr") seen by a camera of
         intrinsics ``K`` (3x3 [px]) and distortion ``D`` (OpenCV order, None for none).
 
-        Returns a list of Detection, one per decoded tag, sorted by id; only those with
-        ``ok`` have ``T_optical_tag``. Raises DetectionInputError for an unusable image or K.
+        ``t`` [s], the image's time, turns on tracking: the last confident pose of a tag, at
+        most max_track_age old, is a prior for its orientation. ``T_fixed_camera`` (4x4, the
+        camera in a fixed frame such as odom, at ``t``) moves that prior with the camera;
+        without it the camera counts as still. Returns a list of Detection, one per decoded
+        tag, sorted by id. Raises DetectionInputError for an unusable image or K.
         """
+        cfg = self.config
         gray = to_gray(image, color)
         k, d = camera_model(K, D)
         corners, ids, _ = self._aruco.detectMarkers(gray)
-        if ids is None:
+        if ids is None or len(ids) == 0:
             return []
-        out = [self.pose_from_corners(int(i), c.reshape(4, 2), k, d)
-               for i, c in zip(ids.ravel(), corners)]
+        fixed_cam = np.eye(4) if T_fixed_camera is None else np.asarray(T_fixed_camera, float)
+        out = []
+        for marker_id, c in zip(ids.ravel(), corners):
+            marker_id = int(marker_id)
+            c = c.reshape(4, 2).astype(np.float64)
+            sigma = None
+            if cfg.corner_refinement == "edge_lines":
+                refined = edge_line_corners(gray, c, k, d, self._cells)
+                if refined is not None:
+                    c, sigma = refined
+            prior = None
+            track = self._tracks.get(marker_id)
+            if t is not None and track is not None and 0.0 <= t - track[0] <= cfg.max_track_age:
+                prior = geometry.invert(fixed_cam) @ track[1]
+            det = self._pose(marker_id, c, k, d, sigma, prior)
+            if t is not None and det.ok:
+                self._tracks[marker_id] = (t, fixed_cam @ det.T_best)
+            out.append(det)
         return sorted(out, key=lambda det: det.id)
 
-    def pose_from_corners(self, marker_id, corners, K, D=None):
+    def _solutions(self, corners, K):
+        """IPPE's solutions [(rotation 3x3, translation [m])] for undistorted corners [px];
+        raises cv2.error. IPPE_SQUARE can report success with NaN for a square seen exactly
+        head-on and centred on the principal point (it happens in simulation); general IPPE
+        then still solves it."""
+        for method in (cv2.SOLVEPNP_IPPE_SQUARE, cv2.SOLVEPNP_IPPE):
+            _, rvecs, tvecs, _ = cv2.solvePnPGeneric(self._object, corners, K, None, flags=method)
+            sols = [(cv2.Rodrigues(r)[0], t.ravel()) for r, t in zip(rvecs, tvecs)
+                    if np.isfinite(r).all() and np.isfinite(t).all()]
+            if sols:
+                return sols
+        return []
+
+    def pose_from_corners(self, marker_id, corners, K, D=None, corner_sigma=None, prior=None):
         """Detection of tag ``marker_id`` from its 4 image corners [px] (TL, TR, BR, BL, as
-        cv2.aruco gives them), with every gate of ``detect``."""
-        cfg = self.config
+        cv2.aruco gives them), with every gate of ``detect``. ``corner_sigma`` [px] is the
+        corners' own noise (added to corner_noise), ``prior`` a predicted 4x4 T_optical_tag
+        whose orientation weighs the two solutions (see the module docstring)."""
         k, d = camera_model(K, D)
         corners = np.asarray(corners, dtype=np.float64).reshape(4, 2)
-        sides = np.linalg.norm(corners - np.roll(corners, -1, axis=0), axis=1)
-        side = float(sides.min())
-        det = Detection(marker_id, corners, side, None, float("nan"), float("nan"),
-                        float("nan"), 0)
         if not geometry.all_finite(corners):
+            det = Detection(marker_id, corners, float("nan"))
             det.reason = "corners not finite"
             return det
-        # IPPE_SQUARE can report success with NaN for a square seen exactly head-on and centred
-        # on the principal point (it happens in simulation); general IPPE then still solves it
-        sols = []
-        for method in (cv2.SOLVEPNP_IPPE_SQUARE, cv2.SOLVEPNP_IPPE):
-            try:
-                _, rvecs, tvecs, errors = cv2.solvePnPGeneric(self._object, corners, k, d,
-                                                              flags=method)
-            except cv2.error as e:
-                det.reason = "solvePnP failed: %s" % (str(e).strip().splitlines()[-1],)
-                return det
-            sols = [(float(e), cv2.Rodrigues(r)[0], t.ravel())
-                    for r, t, e in zip(rvecs, tvecs, np.ravel(errors))
-                    if geometry.all_finite(r, t, e)]
-            if sols:
-                break
-        if not sols:
-            det.reason = "no finite pose"
+        return self._pose(marker_id, corners, k, d, corner_sigma, prior)
+
+    def _pose(self, marker_id, corners, k, d, corner_sigma, prior):
+        """pose_from_corners for checked, finite corners (4 x 2 float) and camera (k, d)."""
+        cfg = self.config
+        d_side = corners - corners[[1, 2, 3, 0]]
+        det = Detection(marker_id, corners, float(np.sqrt((d_side ** 2).sum(axis=1).min())))
+        ideal = _undistort(corners, k, d)
+        try:
+            sols = self._solutions(ideal, k)
+        except cv2.error as e:
+            det.reason = "solvePnP failed: %s" % (str(e).strip().splitlines()[-1],)
             return det
-        sols.sort(key=lambda s: s[0])
-        err, rot, t = sols[0]
-        det.reprojection_error = err
-        det.flip_angle, det.ambiguity = 0.0, 0.0
-        if len(sols) > 1:
-            det.flip_angle = rotation_angle(rot, sols[1][1])
-            # PhotonVision's ratio, with a noise floor: two sub-noise errors say nothing
-            other = sols[1][0] + cfg.corner_noise
-            det.ambiguity = (err + cfg.corner_noise) / other if other > 0 else 1.0
-        # confidence: the fit (1 at zero error, 0 at the gate), times how clearly the better
-        # solution wins when the two differ
-        fit = max(0.0, 1.0 - err / cfg.max_reprojection_error)
-        clear = 1.0 - det.ambiguity if det.flip_angle > cfg.max_flip_angle else 1.0
-        det.confidence = int(round(100.0 * fit * clear))
-        if t[2] <= 0.0 or float(rot[:, 2] @ t) >= 0.0:
-            det.reason = "pose behind the camera or facing away"
+        scored = []
+        for rot, t in sols:
+            proj = self._object @ rot.T + t
+            if (proj[:, 2] <= 0.0).any():
+                continue
+            uv = proj[:, :2] / proj[:, 2:] * (k[0, 0], k[1, 1]) + k[:2, 2]
+            scored.append([0.0, float(((uv - ideal) ** 2).sum()), rot, t])
+        if not scored:
+            det.reason = "no finite pose in front of the camera"
             return det
+        # corner noise: the edge fits' scatter over the floor, or what the better solution's
+        # residuals show (8 coordinates - 6 pose parameters = 2 degrees of freedom) when that
+        # is more: a corner biased by more than its scatter must not make a mirror confident
+        var = max(cfg.corner_noise ** 2 + (corner_sigma or 0.0) ** 2,
+                  min(s[1] for s in scored) / 2.0)                      # [px^2]
+        det.corner_sigma = math.sqrt(var)
+        # each solution's log-likelihood (gaussian corner noise), plus the log-prior of the
+        # tracked orientation
+        for s in scored:
+            s[0] = -s[1] / (2.0 * var)
+        if prior is not None:
+            for s in scored:
+                moved = np.linalg.norm(s[3] - prior[:3, 3]) / np.linalg.norm(s[3])
+                if moved > cfg.max_track_error:
+                    break
+            else:
+                det.tracked = True
+                for s in scored:
+                    s[0] -= rotation_angle(s[2], prior[:3, :3]) ** 2 / (2 * cfg.track_sigma ** 2)
+        scored.sort(key=lambda s: -s[0])
+        log_best, sse, rot, t = scored[0]
+        det.reprojection_error = math.sqrt(sse / 8.0)
         det.T_best = np.eye(4)
         det.T_best[:3, :3], det.T_best[:3, 3] = rot, t
-        differ = det.flip_angle > cfg.max_flip_angle
-        if err > cfg.max_reprojection_error:
-            det.reason = "reprojection error %.2f px > %.2f px" % (err, cfg.max_reprojection_error)
-        elif differ and side < cfg.min_side:
+        jac = _jacobian(rot, t, self._object, k)
+        try:
+            det.covariance = var * np.linalg.inv(jac.T @ jac)
+        except np.linalg.LinAlgError:
+            det.covariance = np.diag([1e6] * 6)
+        det.flip_angle, det.probability = 0.0, 1.0
+        if len(scored) > 1:
+            _, _, rot2, t2 = scored[1]
+            det.flip_angle = rotation_angle(rot, rot2)
+            p_other = 1.0 / (1.0 + math.exp(min(700.0, log_best - scored[1][0])))
+            if det.flip_angle > cfg.max_flip_angle:
+                det.probability = 1.0 - p_other
+            offset = np.concatenate([t2 - t, _rotation_vector(rot2 @ rot.T)])
+            det.covariance = det.covariance + p_other * np.outer(offset, offset)
+        fit = max(0.0, 1.0 - det.reprojection_error / cfg.max_reprojection_error)
+        if float(rot[:, 2] @ t) >= 0.0:
+            det.reason = "pose facing away from the camera"
+        elif det.reprojection_error > cfg.max_reprojection_error:
+            det.reason = "reprojection error %.2f px > %.2f px" % (det.reprojection_error,
+                                                                  cfg.max_reprojection_error)
+        elif det.probability < cfg.min_probability:
             det.ambiguous = True
-            det.reason = ("ambiguous: tag %.0f px < %.0f px, IPPE solutions %.0f deg apart"
-                          % (side, cfg.min_side, math.degrees(det.flip_angle)))
-        elif differ and det.ambiguity > cfg.max_ambiguity:
-            det.ambiguous = True
-            det.reason = ("ambiguous: IPPE error ratio %.2f > %.2f, solutions %.0f deg apart"
-                          % (det.ambiguity, cfg.max_ambiguity, math.degrees(det.flip_angle)))
+            det.reason = ("ambiguous: orientation probability %.3f < %.3f, IPPE solutions "
+                          "%.0f deg apart" % (det.probability, cfg.min_probability,
+                                              math.degrees(det.flip_angle)))
+        else:
+            det.confidence = max(1, int(round(100.0 * det.probability * fit)))
         return det

@@ -28,6 +28,10 @@ from autocharge import tag_image
 
 WIDTH, HEIGHT = 640, 480           # [px] default image
 HFOV = math.radians(60.0)          # [rad] default horizontal field of view
+# The image variants the detector is scored on (render_tag arguments): a clean camera, sensor
+# noise (2.5 levels of 255), slight defocus with a little noise
+VARIANTS = {"clean": {}, "noise": {"noise_stddev": 0.01},
+            "blur": {"blur_sigma": 0.7, "noise_stddev": 0.004}}
 # sample labels of the supersampled canvas
 _INK, _OUTSIDE, _PAPER = 0, 1, 2
 
@@ -169,3 +173,103 @@ def render_tag(T_optical_tag, K=None, width=WIDTH, height=HEIGHT, size=tag_image
     return render_tags([(T_optical_tag, marker_id)], K, width, height, size, dictionary,
                        supersampling, background, black, white, noise_stddev, blur_sigma, seed,
                        rgb)
+
+
+def _border_distance(T_optical_tag, K, width, height, size, dictionary):
+    """Smallest distance [px] from the picture's corners (square + 1 cell) to the image edge."""
+    uv = project(T_optical_tag, K, tag_image.tag_corners(tag_image.physical_size(size, dictionary)))
+    return float(min((uv + 0.5).min(), (width - 0.5 - uv[:, 0]).min(),
+                     (height - 0.5 - uv[:, 1]).min()))
+
+
+def sample_views(count, seed=0, K=None, width=WIDTH, height=HEIGHT, size=tag_image.DEFAULT_SIZE,
+                 dictionary=tag_image.DEFAULT_DICTIONARY, ranges=(0.3, 3.5),
+                 max_yaw=math.radians(60.0), max_pitch=math.radians(10.0), border_share=0.25,
+                 border_px=4.0):
+    """``count`` random T_optical_tag (numpy default_rng(seed)) of a tag in view (in_view): range
+    |t| [m] uniform in ``ranges``, anywhere in the image, turned against the line of sight by a
+    yaw uniform in +-``max_yaw`` [rad] (about the tag's up axis) and a pitch uniform in
+    +-``max_pitch`` [rad]. Every 1/``border_share``-th pose has the picture's white margin end
+    within ``border_px`` [px] of an image edge."""
+    k = camera_matrix(width, height) if K is None else np.asarray(K, dtype=np.float64)
+    rng = np.random.default_rng(seed)
+    k_inv = np.linalg.inv(k)
+    every = int(round(1.0 / border_share)) if border_share > 0 else 0
+    poses = []
+    while len(poses) < count:
+        at_border = every > 0 and len(poses) % every == every - 1
+        r = rng.uniform(*ranges)
+        ray = k_inv @ (rng.uniform(-0.5, width - 0.5), rng.uniform(-0.5, height - 0.5), 1.0)
+        x, y, z = r * ray / np.linalg.norm(ray)
+        # yaw relative to the line of sight: facing along the ray is yaw atan2(-x, z)
+        t = tag_pose(x, y, z, rng.uniform(-max_yaw, max_yaw) + math.atan2(-x, z),
+                     rng.uniform(-max_pitch, max_pitch))
+        if not in_view(t, k, width, height, size, dictionary):
+            continue
+        if at_border and _border_distance(t, k, width, height, size, dictionary) > border_px:
+            continue
+        poses.append(t)
+    return poses
+
+
+def image_set(count, seed=0, K=None, width=WIDTH, height=HEIGHT, size=tag_image.DEFAULT_SIZE,
+                **sample_args):
+    """(T_optical_tag, variant name, uint8 gray image) for sample_views(count, seed, ...), the
+    variants of VARIANTS in turn, each image's noise seeded by seed and its index."""
+    k = camera_matrix(width, height) if K is None else np.asarray(K, dtype=np.float64)
+    names = sorted(VARIANTS)
+    for i, t in enumerate(sample_views(count, seed, k, width, height, size, **sample_args)):
+        name = names[i % len(names)]
+        yield t, name, render_tag(t, k, width, height, size, seed=seed * 100003 + i,
+                                  **VARIANTS[name])
+
+
+BANDS = ((0.0, 1.0), (1.0, 2.0), (2.0, 3.5))   # [m] range bands of the translation figures
+MAX_CONFIDENT_ORIENTATION_ERROR = math.radians(10.0)   # [rad] a confident pose worse is wrong
+
+
+def score_poses(results, bands=BANDS):
+    """Figures of a detector over ``results``, a list of (T_optical_tag truth, the published
+    4x4 pose or None, whether its orientation was published as confident):
+
+    count, found [-] share with a pose; range_bias [-] median of (|t| - |t_true|) / |t_true|;
+    range_error [-] median of its absolute value; translation {band: (n, median |t - t_true|
+    [m])} for each range band [m] of the truth; confident [-] share with a confident pose;
+    orientation_error [rad] largest rotation error of a confident pose; wrong_confident the
+    confident poses more than MAX_CONFIDENT_ORIENTATION_ERROR off.
+    """
+    def angle(a, b):
+        return math.acos(max(-1.0, min(1.0, (np.trace(a.T @ b) - 1.0) / 2.0)))
+
+    found = [(t, e, c) for t, e, c in results if e is not None]
+    ranges = np.array([np.linalg.norm(t[:3, 3]) for t, _, _ in found])
+    rel = np.array([np.linalg.norm(e[:3, 3]) for _, e, _ in found]) / ranges - 1.0
+    err = np.array([np.linalg.norm(e[:3, 3] - t[:3, 3]) for t, e, _ in found])
+    rot = [angle(t[:3, :3], e[:3, :3]) for t, e, c in found if c]
+    translation = {}
+    for lo, hi in bands:
+        sel = (ranges >= lo) & (ranges < hi)
+        translation[(lo, hi)] = (int(sel.sum()), float(np.median(err[sel])) if sel.any()
+                                 else float("nan"))
+    n = max(len(results), 1)
+    return {"count": len(results), "found": len(found) / n,
+            "range_bias": float(np.median(rel)) if found else float("nan"),
+            "range_error": float(np.median(np.abs(rel))) if found else float("nan"),
+            "translation": translation, "confident": len(rot) / n,
+            "orientation_error": max(rot) if rot else 0.0,
+            "wrong_confident": sum(r > MAX_CONFIDENT_ORIENTATION_ERROR for r in rot)}
+
+
+def format_score(score):
+    """The figures of score_poses as a few lines of text."""
+    lines = ["%d images: pose for %.1f %%, confident orientation for %.1f %%"
+             % (score["count"], 100 * score["found"], 100 * score["confident"]),
+             "range bias (median) %+.3f %%, median |range error| %.3f %%"
+             % (100 * score["range_bias"], 100 * score["range_error"]),
+             "translation error, median: " + ", ".join(
+                 "%.1f-%.1f m %.2f mm (n=%d)" % (lo, hi, 1e3 * med, n)
+                 for (lo, hi), (n, med) in sorted(score["translation"].items())),
+             "confident orientation: largest error %.2f deg, %d over %.0f deg"
+             % (math.degrees(score["orientation_error"]), score["wrong_confident"],
+                math.degrees(MAX_CONFIDENT_ORIENTATION_ERROR))]
+    return "\n".join(lines)

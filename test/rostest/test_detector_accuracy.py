@@ -3,7 +3,7 @@
 
 For each start pose in turn this node launches the simulation (launch/includes/sim.launch.xml,
 a static robot: no cmd_vel) and two detectors on its camera (launch/includes/detector.launch.xml):
-the default one on ``ar_pose_marker`` and one with publish_ambiguous on
+one with publish_ambiguous off on ``ar_pose_marker`` and one with it on (the default) on
 ``flagged/ar_pose_marker``. It collects FRAMES frames of both and compares every marker with the
 truth from tf at the image stamp: world -> station (static, from the bridge) composed with the
 tag on the station (TAG_HEIGHT above its origin; tag z = station x, tag x = station y, tag y =
@@ -51,7 +51,9 @@ LAUNCH = """<launch>
     <arg name="start_yaw" value="%g"/>
     <arg name="lockstep" value="false"/> <arg name="pace" value="0"/>
   </include>
-  <include file="$(find autocharge)/launch/includes/detector.launch.xml"/>
+  <include file="$(find autocharge)/launch/includes/detector.launch.xml">
+    <arg name="publish_ambiguous" value="false"/>
+  </include>
   <group ns="flagged">
     <include file="$(find autocharge)/launch/includes/detector.launch.xml">
       <arg name="camera_image" value="/camera/image_raw"/>

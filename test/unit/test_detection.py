@@ -161,52 +161,58 @@ def test_lens_distortion_is_used():
 
 # --- ambiguity guard --------------------------------------------------------------------
 
-def test_mirror_ambiguous_tag_is_withheld(detector):
-    # A tag drawn as an exact rectangle (an affine image: no perspective at all) fits a tag
-    # turned +30 deg and one turned -30 deg equally well: IPPE's two solutions reproject the
-    # same, so no pose may be given out. Height 60 px = a 0.15 m tag at f*0.15/60 = 1.39 m.
+def mirror_image():
+    """A tag drawn as an exact rectangle (an affine image: no perspective at all) fits a tag
+    turned +30 deg and one turned -30 deg equally well. Height 60 px = a 0.15 m tag at
+    f * 0.15 / 60 = 1.39 m."""
     bitmap, side_px = tag_image.tag_bitmap(cell_px=32)
     scale = 60.0 / side_px
     affine = np.array([[scale * math.cos(math.radians(30.0)), 0, 300], [0, scale, 200]])
-    image = cv2.warpAffine(bitmap, affine, (WIDTH, HEIGHT), borderValue=128)
-    dets = detector.detect(image, K)
+    return cv2.warpAffine(bitmap, affine, (WIDTH, HEIGHT), borderValue=128)
+
+
+def test_mirror_ambiguous_tag_is_not_confident(detector):
+    # IPPE's two solutions reproject the same: the orientation may not be trusted
+    dets = detector.detect(mirror_image(), K)
     assert len(dets) == 1
     det = dets[0]
     assert not det.ok and det.ambiguous and det.T_optical_tag is None
-    assert "ambiguous" in det.reason
+    assert det.confidence == 0 and "ambiguous" in det.reason
     assert det.flip_angle > math.radians(40.0)      # the two solutions are ~60 deg apart
-    assert det.ambiguity > 0.9
+    assert det.probability < 0.75                    # nothing tells them apart: about 0.5
+    # the covariance says so: the orientation spreads by a good part of the flip
+    rot_std = math.sqrt(np.linalg.eigvalsh(det.covariance[3:, 3:]).max())
+    assert rot_std > 0.4 * det.flip_angle
     # the position is still good: both solutions agree on it
     assert det.T_best[2, 3] == pytest.approx(FX * SIZE / 60.0, rel=0.03)
 
 
-def test_small_turned_tag_is_withheld(detector):
-    # 4 m away and turned 35 deg: about 15 px wide, under min_side, its solutions differ
-    truth = tag_pose(4.0, math.radians(35.0), 0.3)
-    det = detector.detect(render([(truth, 0)]), K)[0]
-    assert det.side < detector.config.min_side
-    assert det.ambiguous and not det.ok and det.T_optical_tag is None
-    assert np.linalg.norm(det.T_best[:3, 3] - truth[:3, 3]) < 0.05 * 4.0
+def test_small_turned_tag_has_a_good_position_and_a_wide_orientation(detector):
+    # 4 m away and turned 35 deg: about 15 px wide. Its orientation is poorly known: the
+    # covariance's rotation block is wider than a near tag's; its position is still good
+    far = detector.detect(render([(tag_pose(4.0, math.radians(35.0), 0.3), 0)]), K)[0]
+    near = detector.detect(render([(tag_pose(1.0, math.radians(35.0), 0.1), 0)]), K)[0]
+    assert far.side < 20.0 and near.ok
+    assert np.linalg.norm(far.T_best[:3, 3] - tag_pose(4.0, 0.0, 0.3)[:3, 3]) < 0.05 * 4.0
+    assert np.trace(far.covariance[3:, 3:]) > 10 * np.trace(near.covariance[3:, 3:])
+    if far.ok:
+        assert abs(yaw_of(far.T_best) - math.radians(35.0)) < math.radians(10.0)
 
 
 def test_small_head_on_tag_is_kept(detector):
     # small but seen square-on: both IPPE solutions agree, so there is nothing to mix up
     truth = tag_pose(4.5, 0.0, 0.0)
     det = detector.detect(render([(truth, 0)], noise=0.0), K)[0]
-    assert det.side < detector.config.min_side
+    assert det.side < 20.0
     assert det.flip_angle <= detector.config.max_flip_angle
     assert det.ok, det.reason
     assert np.linalg.norm(det.T_optical_tag[:3, 3] - truth[:3, 3]) < 0.05 * 4.5
 
 
 def test_ambiguity_gate_is_a_parameter():
-    # the same ambiguous rectangle passes when the gate is opened completely
-    bitmap, side_px = tag_image.tag_bitmap(cell_px=32)
-    scale = 60.0 / side_px
-    affine = np.array([[scale * math.cos(math.radians(30.0)), 0, 300], [0, scale, 200]])
-    image = cv2.warpAffine(bitmap, affine, (WIDTH, HEIGHT), borderValue=128)
-    det = TagDetector(DetectorConfig(max_ambiguity=1.0)).detect(image, K)[0]
-    assert det.ok and not det.ambiguous
+    # the same ambiguous rectangle passes when any probability will do
+    det = TagDetector(DetectorConfig(min_probability=0.5)).detect(mirror_image(), K)[0]
+    assert det.ok and not det.ambiguous and det.confidence > 0
 
 
 def test_head_on_centred_tag_where_ippe_square_gives_nan(detector):
@@ -284,7 +290,9 @@ def test_bad_configuration_is_refused():
     with pytest.raises(ConfigError):
         DetectorConfig(dictionary="DICT_NO_SUCH")
     with pytest.raises(ConfigError):
-        DetectorConfig(max_ambiguity=1.5)
+        DetectorConfig(min_probability=1.5)
+    with pytest.raises(ConfigError):
+        DetectorConfig(corner_refinement="harris")
 
 
 def test_other_dictionary():
@@ -306,10 +314,11 @@ def test_node_parameters_map_onto_the_detector():
                        output_frame="/camera_link")
     assert p.detector.marker_size == pytest.approx(0.16)          # [cm] -> [m]
     assert p.detector.max_border_error_rate == pytest.approx(0.1)
-    assert p.detector.max_ambiguity == pytest.approx(0.25)
+    assert p.detector.max_track_error == pytest.approx(0.25)
     assert p.output_frame == "camera_link"                         # tf2 frames have no "/"
     for bad in ({"marker_size": 0}, {"max_frequency": 0.0}, {"publish_ambiguous": "yes"},
-                {"dictionary": "DICT_NONE"}, {"max_track_error": 2.0}):
+                {"dictionary": "DICT_NONE"}, {"max_track_error": 2.0},
+                {"corner_refinement": "none"}, {"min_probability": 0.2}):
         with pytest.raises(ConfigError):
             DetectorParams(**bad)
 

@@ -3,13 +3,16 @@
 
 Subscribes ``camera_image`` (sensor_msgs/Image) and ``camera_info`` (sensor_msgs/CameraInfo).
 Publishes for every processed frame ``ar_pose_marker`` (autocharge/AlvarMarkers, stamp of the
-image, poses in ``~output_frame``; an empty list when no tag is seen), tf
-``<image frame> -> ar_marker_<id>`` and ``visualization_marker`` (visualization_msgs/Marker, a
-thin box of the tag's size per tag).
+image, poses in ``~output_frame``; an empty list when no tag is seen), for each tag in it
+``ar_marker_<id>/pose`` (geometry_msgs/PoseWithCovarianceStamped: the same pose with its
+covariance, which AlvarMarker has no field for), tf ``<image frame> -> ar_marker_<id>`` and
+``visualization_marker`` (visualization_msgs/Marker, a thin box of the tag's size per tag).
 
-A tag whose pose is ambiguous (autocharge.detection: the two IPPE solutions differ and cannot
-be told apart) is left out, unless ``~publish_ambiguous``: then it is in ar_pose_marker with
-confidence 0 (its position is good, its rotation may be mirrored), drawn amber, and not on tf.
+Every decoded tag's pose is published, as ar_track_alvar does. Its confidence [%] is 0 when the
+orientation is not trusted (autocharge.detection: ambiguous, the mirror pose not ruled out);
+such a pose is drawn amber and kept off tf. ``~publish_ambiguous`` false leaves them out.
+With ``~odom_frame`` the previous pose of a tag is carried to the next frame through tf's
+camera motion in that frame; otherwise the camera counts as still between frames.
 """
 import dataclasses
 
@@ -17,7 +20,7 @@ import cv2
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseStamped, TransformStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TransformStamped
 from sensor_msgs.msg import CameraInfo, Image
 from visualization_msgs.msg import Marker
 
@@ -32,23 +35,29 @@ from autocharge.ros.conversions import image_to_numpy, matrix_to_pose, matrix_to
 # distortion models solvePnP understands (an empty one means none)
 _DISTORTION_MODELS = ("", "plumb_bob", "rational_polynomial")
 _BGR_ENCODINGS = ("bgr8", "bgra8")
+_TF_ERRORS = (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+              tf2_ros.ExtrapolationException)
 
 
 @dataclasses.dataclass
 class DetectorParams:
-    """The node's private parameters: ar_track_alvar's names and units, plus the gates of
+    """The node's private parameters: ar_track_alvar's names and units, plus those of
     autocharge.detection (config/detector.yaml documents each)."""
     marker_size: float = 15.0            # [cm] edge of the black square (ar_track_alvar unit)
     output_frame: str = ""               # frame of the published poses; "" = the image's frame
     max_frequency: float = 30.0          # [Hz] frames closer together (by stamp) are dropped
     max_new_marker_error: float = 0.35   # [-] -> DetectorConfig.max_border_error_rate
-    max_track_error: float = 0.4         # [-] -> DetectorConfig.max_ambiguity
+    max_track_error: float = 0.2         # [-] -> DetectorConfig.max_track_error
     dictionary: str = tag_image.DEFAULT_DICTIONARY  # cv2.aruco dictionary name
+    corner_refinement: str = "edge_lines"  # edge_lines or subpix
     max_reprojection_error: float = 1.5  # [px] RMS corner reprojection error gate
-    corner_noise: float = 0.1            # [px] floor of the ambiguity ratio
+    corner_noise: float = 0.05           # [px] corner noise floor
     max_flip_angle: float = 0.15         # [rad] IPPE solutions closer than this agree
-    min_side: float = 20.0               # [px] smaller tags need agreeing IPPE solutions
-    publish_ambiguous: bool = False      # also publish ambiguous poses, with confidence 0
+    min_probability: float = 0.999       # [-] orientation probability of a confident pose
+    track_sigma: float = 0.1             # [rad] spread of the tracked orientation prior
+    max_track_age: float = 0.5           # [s] older previous poses are not used
+    odom_frame: str = ""                 # fixed frame the camera motion is taken from; "" none
+    publish_ambiguous: bool = True       # publish poses of untrusted orientation, confidence 0
     tf_timeout: float = 0.1              # [s] wait for image frame -> output_frame in tf
 
     def __post_init__(self):
@@ -58,14 +67,18 @@ class DetectorParams:
             raise ConfigError("parameter publish_ambiguous=%r is not a bool"
                               % (self.publish_ambiguous,))
         self.output_frame = str(self.output_frame).lstrip("/")
+        self.odom_frame = str(self.odom_frame).lstrip("/")
         self.detector = DetectorConfig(
             marker_size=check("marker_size", self.marker_size, 0.0, low_open=True) / 100.0,
             dictionary=self.dictionary,
+            corner_refinement=self.corner_refinement,
             max_reprojection_error=self.max_reprojection_error,
-            max_ambiguity=check("max_track_error", self.max_track_error, 0.0, 1.0),
             corner_noise=self.corner_noise,
             max_flip_angle=self.max_flip_angle,
-            min_side=self.min_side,
+            min_probability=self.min_probability,
+            track_sigma=self.track_sigma,
+            max_track_age=self.max_track_age,
+            max_track_error=self.max_track_error,
             max_border_error_rate=check("max_new_marker_error", self.max_new_marker_error,
                                         0.0, 1.0))
 
@@ -81,6 +94,14 @@ def camera_from_info(info):
     return k, np.asarray(info.D, dtype=float), info.width, info.height
 
 
+def rotate_covariance(covariance, rotation):
+    """6x6 pose covariance (x, y, z, rotations about x, y, z) expressed in a frame turned by
+    the 3x3 ``rotation`` (new frame <- old frame): both blocks turn alike."""
+    a = np.zeros((6, 6))
+    a[:3, :3] = a[3:, 3:] = rotation
+    return a @ covariance @ a.T
+
+
 class DetectorNode:
     def __init__(self):
         self.cfg = params.load(DetectorParams)
@@ -90,6 +111,7 @@ class DetectorNode:
         self.camera = None         # (K, D, width, height) of the latest camera_info
         self.last_stamp = None     # [s] stamp of the last processed frame
         self.seen_ids = set()
+        self.cov_pubs = {}         # id -> publisher of ar_marker_<id>/pose
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_pub = tf2_ros.TransformBroadcaster()
@@ -105,6 +127,19 @@ class DetectorNode:
         except ValueError as e:
             self.camera = None
             rospy.logwarn_throttle(5.0, "tag_detector: %s" % e)
+
+    def camera_motion(self, frame, stamp):
+        """(t [s] for tracking, T_odom_camera or None): tracking off (t None) when odom_frame
+        is set but tf has no camera pose at the stamp."""
+        if not self.cfg.odom_frame:
+            return stamp.to_sec(), None
+        try:
+            return stamp.to_sec(), transform_to_matrix(self.tf_buffer.lookup_transform(
+                self.cfg.odom_frame, frame, stamp, rospy.Duration(self.cfg.tf_timeout)).transform)
+        except _TF_ERRORS as e:
+            rospy.logwarn_throttle(5.0, "tag_detector: no tf %s -> %s at the image stamp, "
+                                   "frame not tracked: %s" % (self.cfg.odom_frame, frame, e))
+            return None, None
 
     def on_image(self, msg):
         t = msg.header.stamp.to_sec()
@@ -125,10 +160,12 @@ class DetectorNode:
             rospy.logwarn_throttle(5.0, "tag_detector: image %dx%d but camera_info %dx%d, dropped"
                                    % (msg.width, msg.height, width, height))
             return
+        track_t, t_odom_cam = self.camera_motion(frame, msg.header.stamp)
         try:
             image = image_to_numpy(msg)
             color = "bgr" if msg.encoding in _BGR_ENCODINGS else "rgb"
-            detections = self.detector.detect(image, k, d, color=color)
+            detections = self.detector.detect(image, k, d, color=color, t=track_t,
+                                              T_fixed_camera=t_odom_cam)
         except (ValueError, DetectionInputError, cv2.error) as e:
             rospy.logwarn_throttle(5.0, "tag_detector: bad image: %s" % e)
             return
@@ -157,19 +194,19 @@ class DetectorNode:
             try:
                 t_out_cam = transform_to_matrix(self.tf_buffer.lookup_transform(
                     out_frame, frame, stamp, rospy.Duration(self.cfg.tf_timeout)).transform)
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
-                    tf2_ros.ExtrapolationException) as e:
+            except _TF_ERRORS as e:
                 rospy.logwarn_throttle(5.0, "tag_detector: no tf %s -> %s at the image stamp, "
                                        "markers dropped: %s" % (frame, out_frame, e))
                 used = []
         transforms = []
         for det in used:
-            marker = AlvarMarker(id=det.id, confidence=det.confidence if det.ok else 0)
+            marker = AlvarMarker(id=det.id, confidence=det.confidence)
             marker.header = out.header
             marker.pose = PoseStamped(header=out.header,
                                       pose=matrix_to_pose(t_out_cam @ det.T_best))
             out.markers.append(marker)
-            if det.ok:  # tf has no confidence field: an ambiguous rotation stays off it
+            self.publish_covariance(det, marker.pose, t_out_cam[:3, :3])
+            if det.ok:  # tf has no confidence field: an untrusted rotation stays off it
                 tf = TransformStamped(transform=matrix_to_transform(det.T_best))
                 tf.header.stamp, tf.header.frame_id = stamp, frame
                 tf.child_frame_id = "ar_marker_%d" % det.id
@@ -183,6 +220,17 @@ class DetectorNode:
         if transforms:
             self.tf_pub.sendTransform(transforms)
         self.pub.publish(out)
+
+    def publish_covariance(self, det, pose, rotation):
+        """ar_marker_<id>/pose: the marker's pose with its covariance, in the output frame."""
+        pub = self.cov_pubs.get(det.id)
+        if pub is None:
+            pub = self.cov_pubs[det.id] = rospy.Publisher(
+                "ar_marker_%d/pose" % det.id, PoseWithCovarianceStamped, queue_size=5)
+        msg = PoseWithCovarianceStamped(header=pose.header)
+        msg.pose.pose = pose.pose
+        msg.pose.covariance = rotate_covariance(det.covariance, rotation).ravel().tolist()
+        pub.publish(msg)
 
     def box(self, det, stamp, frame):
         """rviz marker: a thin box of the tag's size on the tag, green (amber if ambiguous)."""

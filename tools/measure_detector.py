@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""Measures autocharge.detection.TagDetector on independent test images
+(autocharge.synthetic: a printed 36h11 tag, 0.15 m, 640x480, 60 deg, 0.3-3.5 m, yaw up to 60
+deg, clean / noise / blur, a quarter of them at the image border) and prints the figures of
+issue 9's bars; it asserts nothing (test/unit/test_detector_images.py does).
+
+Then the time of detection + pose of one 640x480 frame on one core (cv2.setNumThreads(1)):
+median and 90th percentile over every image, each detected once after a warm-up.
+
+  python tools/measure_detector.py [--count 300] [--seed 1] [--refinement edge_lines|subpix]
+"""
+import argparse
+import time
+
+import cv2
+import numpy as np
+
+from autocharge import synthetic
+from autocharge.detection import DetectorConfig, TagDetector
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--count", type=int, default=300, help="images (default 300)")
+    ap.add_argument("--seed", type=int, default=1, help="seed of poses and noise (default 1)")
+    ap.add_argument("--refinement", default="edge_lines", help="corner_refinement")
+    args = ap.parse_args()
+    cv2.setNumThreads(1)
+    cfg = DetectorConfig(corner_refinement=args.refinement)
+    k = synthetic.camera_matrix()
+    images = list(synthetic.image_set(args.count, args.seed, k))
+    detector = TagDetector(cfg)
+    results, times = [], []
+    for _ in range(3):
+        detector.detect(images[0][2], k)                      # warm-up
+    for truth, _, image in images:
+        start = time.perf_counter()
+        dets = detector.detect(image, k)
+        times.append(time.perf_counter() - start)
+        det = next((d for d in dets if d.id == 0), None)
+        results.append((truth, det.T_best if det is not None and det.T_best is not None
+                        else None, det is not None and det.ok))
+    print("corner_refinement %s, seed %d" % (cfg.corner_refinement, args.seed))
+    print(synthetic.format_score(synthetic.score_poses(results)))
+    for name in sorted(synthetic.VARIANTS):
+        sub = [r for r, (_, v, _) in zip(results, images) if v == name]
+        s = synthetic.score_poses(sub)
+        print("  %-5s: pose %.1f %%, confident %.1f %%, range bias %+.3f %%"
+              % (name, 100 * s["found"], 100 * s["confident"], 100 * s["range_bias"]))
+    ms = 1e3 * np.array(times)
+    print("detection + pose, one core: median %.2f ms, 90th percentile %.2f ms (%d frames)"
+          % (np.median(ms), np.percentile(ms, 90), len(ms)))
+
+
+if __name__ == "__main__":
+    main()
