@@ -36,6 +36,12 @@ from autocharge import geometry, tag_image
 from autocharge.config import ConfigError, check
 
 CORNER_REFINEMENTS = ("edge_lines", "subpix")
+# [px] corner noise of corners without an edge fit to tell it, measured on the test images of
+# tools/measure_detector.py (median RMS error against the truth): cv2.aruco's sub-pixel
+# corners 0.24 px (with a noise under 0.15 px mirrored poses came out confident), its raw
+# contour corners (used when an edge fit fails) about half a pixel
+SUBPIX_CORNER_SIGMA = 0.25
+RAW_CORNER_SIGMA = 0.5
 
 
 class DetectionInputError(ValueError):
@@ -380,7 +386,8 @@ class TagDetector:
         for marker_id, c in zip(ids.ravel(), corners):
             marker_id = int(marker_id)
             c = c.reshape(4, 2).astype(np.float64)
-            sigma = None
+            sigma = SUBPIX_CORNER_SIGMA if cfg.corner_refinement == "subpix" \
+                else RAW_CORNER_SIGMA
             if cfg.corner_refinement == "edge_lines":
                 refined = edge_line_corners(gray, c, k, d, self._cells)
                 if refined is not None:
