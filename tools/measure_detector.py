@@ -5,7 +5,8 @@ deg, clean / noise / blur, a quarter of them at the image border) and prints the
 issue 9's bars; it asserts nothing (test/unit/test_detector_images.py does).
 
 Then the time of detection + pose of one 640x480 frame on one core (cv2.setNumThreads(1)):
-median and 90th percentile over every image, each detected once after a warm-up.
+each image detected --repeat times, its shortest time kept (the machine is shared: the
+shortest is the one least disturbed), then median and 90th percentile over the images.
 
   python tools/measure_detector.py [--count 300] [--seed 1] [--refinement edge_lines|subpix]
 """
@@ -24,6 +25,7 @@ def main():
     ap.add_argument("--count", type=int, default=300, help="images (default 300)")
     ap.add_argument("--seed", type=int, default=1, help="seed of poses and noise (default 1)")
     ap.add_argument("--refinement", default="edge_lines", help="corner_refinement")
+    ap.add_argument("--repeat", type=int, default=3, help="timings per image (default 3)")
     args = ap.parse_args()
     cv2.setNumThreads(1)
     cfg = DetectorConfig(corner_refinement=args.refinement)
@@ -34,9 +36,12 @@ def main():
     for _ in range(3):
         detector.detect(images[0][2], k)                      # warm-up
     for truth, _, image in images:
-        start = time.perf_counter()
-        dets = detector.detect(image, k)
-        times.append(time.perf_counter() - start)
+        shortest = float("inf")
+        for _ in range(max(1, args.repeat)):
+            start = time.perf_counter()
+            dets = detector.detect(image, k)
+            shortest = min(shortest, time.perf_counter() - start)
+        times.append(shortest)
         det = next((d for d in dets if d.id == 0), None)
         results.append((truth, det.T_best if det is not None and det.T_best is not None
                         else None, det is not None and det.ok))

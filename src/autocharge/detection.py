@@ -4,18 +4,18 @@ confidence and a covariance, in the camera's optical frame.
 
 Detection is cv2.aruco (any predefined dictionary, AprilTag 36h11 by default), told to keep
 contours that reach the image border, so a tag whose white margin ends there is found too.
-Corners: by default the
-black square's four edges are each fitted with a line through sub-pixel edge points (the
-gradient-weighted centre of the intensity step across the edge, row by row or column by
-column, corner neighbourhoods left out) and adjacent lines intersected, which is unbiased on
-anti-aliased and blurred images; cv2.aruco's own sub-pixel corners (``subpix``) sit inward of
-the true corners and make the range long.
+Corners: by default each of the black square's four edges is fitted with a line through
+sub-pixel edge points (the gradient-weighted centre of the intensity step across the edge, row
+by row or column by column, corner neighbourhoods left out) and adjacent lines intersected,
+which is unbiased on anti-aliased and blurred images; cv2.aruco's own sub-pixel corners
+(``subpix``) sit inward of the true corners and make the range long.
 
 The pose is solvePnP's IPPE_SQUARE (general IPPE where that returns NaN), which has two
 solutions for a square: the tag turned one way or the mirror way. Which one is right is weighed
 on evidence: each solution's corner residuals against the corner noise (the edge fits' own
-scatter, floored by ``corner_noise``), and, when given, the previous confident pose of the same
-tag (moved by the camera's own motion when known). ``Detection.probability`` is the posterior
+scatter over the ``corner_noise`` floor, or more when the better solution's residuals show
+more), and, when given, the previous confident pose of the same tag (moved by the camera's own
+motion when known). ``Detection.probability`` is the posterior
 probability that the published orientation is right (within ``max_flip_angle``); under
 ``min_probability`` the pose is ``ambiguous``: its position is good, its rotation may be
 mirrored. ``Detection.covariance`` is the pose covariance (corner noise through the projection
@@ -210,15 +210,16 @@ def edge_line_corners(gray, corners, K=None, D=None, cells=8, iterations=1, max_
     ``corners`` (TL, TR, BR, BL, e.g. cv2.aruco's, within about a pixel) give each edge's rough
     place. Along an edge, every pixel row (an edge steeper than 45 deg) or column crosses it
     (at most ``max_rows`` of them, evenly spread); across a window of 2m + 1 pixels there, the
-    differences of neighbouring pixels towards the dark square (negative ones, from the inner
-    cells or the margin's outer edge, cut to 0) weigh the half-pixel positions between them:
-    their weighted mean is where the intensity step sits. For an edge of any blur that is
-    symmetric across it, and for the box-filtered step of a camera pixel, that is the edge
-    itself. Rows within m + 2 px of a corner are left out (the other edge and the corner's
-    rounding). A line is fitted through these points, the windows re-centred on it
-    ``iterations`` times, and adjacent lines intersected. With lens distortion (``K``, ``D``)
-    the points are undistorted before the final fit and the corners distorted back. The window
-    m is 1..3 px, less than half a cell (``cells`` across the square), so it holds one edge.
+    differences of neighbouring pixels stepping down into the dark square (steps the other
+    way, from the inner cells or the margin's outer edge, count 0) weigh the half-pixel
+    positions between them: their weighted mean is where the intensity step sits. For an edge
+    of any blur that is symmetric across it, and for the box-filtered step of a camera pixel,
+    that is the edge itself. Rows within m + 2 px of a corner are left out (the other edge and
+    the corner's rounding). A line is fitted through these points, the windows re-centred on
+    it ``iterations`` times (the first pass, around the rough corners, one pixel wider), and
+    adjacent lines intersected. With lens distortion (``K``, ``D``) the points are undistorted
+    before the final fit and the corners distorted back. The window m is 1..3 px, less than
+    half a cell (``cells`` across the square), so it holds one edge.
     """
     c = np.asarray(corners, dtype=np.float64).reshape(4, 2)
     pts = c.tolist()
