@@ -50,8 +50,6 @@ odometry_frame: odom
 robot_base_frame: base_link
 # fixed world frame (ground_truth/odom, static tf parent). Default world.
 world_frame: world
-# frame of the station on the floor below the tag (static tf world -> station). Default station.
-station_frame: station
 
 # --- camera (gazebo_ros_camera) ---
 # renderer of the camera images: "fast" (autocharge.sim.raster: the world's boxes and tag
@@ -83,10 +81,30 @@ seed: 0
 # frame_id of camera/image_raw and camera/camera_info. Default camera_link_optical.
 camera_frame: camera_link_optical
 
-# --- the station's tag (ar_track_alvar's marker_size is this in [cm]) ---
-# [m] edge of the black square. Default 0.15.
-tag_size: 0.15
-# marker id. Default 0.
-tag_id: 0
-# cv2.aruco dictionary. Default DICT_APRILTAG_36h11.
-tag_dictionary: DICT_APRILTAG_36h11
+# --- stations and charging ---
+# dock database (autocharge.docks): every station, its tag and its charging pad; a static tf
+# world -> <dock id> each. Set by the launch (config/docks.yaml); "" = one default station.
+docks_file: ""
+# [Hz] battery_state and ground_truth/charging, sim time. Default 2.0.
+battery_rate: 2.0
+# [m] the robot charges while its receiver (charging_link) is within this of a pad's centre
+# (radial, floor plane), ... Default 0.02.
+charge_tolerance: 0.02
+# [rad] ... its heading within this of facing the tag squarely (5 deg), ... Default 0.0872664626.
+charge_heading_tolerance: 0.0872664626
+# [m/s] ... and the receiver slower than this ... Default 0.005.
+charge_stop_speed: 0.005
+# [rad/s] ... and turning slower than this. Default 0.02.
+charge_stop_turn_rate: 0.02
+# [-] battery state of charge at the start, 0..1. Default 0.5.
+battery_initial: 0.5
+# [1/s] state of charge gained per second while charging. Default 0.005.
+battery_charge_rate: 0.005
+# [1/s] state of charge lost per second off the pads. Default 0.0002.
+battery_discharge_rate: 0.0002
+# [V] pack voltage at 0 % (2S lithium, the thesis's 7.4 V nominal). Default 6.6.
+battery_voltage_empty: 6.6
+# [V] pack voltage at 100 %. Default 8.4.
+battery_voltage_full: 8.4
+# [V] the charger lifts the terminal voltage by this while charging. Default 0.2.
+battery_charge_voltage_rise: 0.2

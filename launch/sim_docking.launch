@@ -23,6 +23,8 @@
   <arg name="shutdown_on_result" default="false" doc="end the launch when the run has ended"/>
   <arg name="time_limit" default="120.0" doc="[s] sim time allowed for the docking"/>
   <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
+  <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
+  <arg name="dock_id" default="station" doc="the dock to dock on (an id of docks_file)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -39,6 +41,7 @@
     <arg name="camera_width" value="$(arg camera_width)"/>
     <arg name="camera_height" value="$(arg camera_height)"/>
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="docks_file" value="$(arg docks_file)"/>
   </include>
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
@@ -51,11 +54,13 @@
     <param name="result_file" value="$(arg result_file)"/>
     <param name="shutdown_on_result" value="$(arg shutdown_on_result)"/>
     <param name="time_limit" value="$(arg time_limit)"/>
+    <param name="docks_file" value="$(arg docks_file)"/>
+    <param name="dock_id" value="$(arg dock_id)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find autocharge)/rviz/docking.rviz"/>
 
-  <arg name="topics" value="/clock /tf /tf_static odom ground_truth/odom ground_truth/contact cmd_vel
+  <arg name="topics" value="/clock /tf /tf_static odom ground_truth/odom ground_truth/contact ground_truth/charging battery_state cmd_vel
               ar_pose_marker distance_angle docking_state dock_result robot_path joint_states
               camera/camera_info visualization_marker"/>
   <node if="$(eval record and not record_images)" pkg="rosbag" type="record" name="record"

@@ -9,6 +9,7 @@
        camera_link box 0.02 x 0.06 x 0.025 at (0.04, 0, 0.0875): optical centre 0.12 above the
                    floor (= the tag centre height); the robot's front (chassis and camera) is
                    at x = +0.05
+       charging_link  receiver under the chassis at (-0.05, 0, -0.0175), 0.09 behind the camera
      Total mass 0.97 kg. Plain URDF (no xacro); inertias of boxes, cylinders and spheres by hand. -->
 <robot name="autocharge_robot">
   <material name="chassis_blue"><color rgba="0.15 0.3 0.7 1"/></material>
@@ -154,5 +155,21 @@
     <parent link="camera_link"/>
     <child link="camera_link_optical"/>
     <origin xyz="0 0 0" rpy="-1.5707963267948966 0 -1.5707963267948966"/>
+  </joint>
+
+  <!-- Wireless charging receiver under the chassis (thesis 6: the robot ends "above the virtual
+       charging station"): its centre is what the simulation compares with the pad's centre.
+       0.09 m behind the camera, at the chassis's underside. No mass of its own. -->
+  <link name="charging_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.001"/>
+      <inertia ixx="1e-9" ixy="0" ixz="0" iyy="1e-9" iyz="0" izz="1e-9"/>
+    </inertial>
+  </link>
+  <joint name="charging_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="charging_link"/>
+    <origin xyz="-0.05 0 -0.0175" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -20,6 +20,7 @@
   <arg name="odometry_source" default="world" doc="odom from the true pose (world) or integrated wheels (encoder)"/>
   <arg name="seed" default="0" doc="seed of the camera noise"/>
   <arg name="sim_config" default="$(find autocharge)/config/sim.yaml" doc="bridge parameters (YAML)"/>
+  <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find autocharge)/urdf/robot.urdf"/>
@@ -29,6 +30,7 @@
     <rosparam command="load" file="$(arg sim_config)"/>
     <param name="robot_urdf" value="$(find autocharge)/urdf/robot.urdf"/>
     <param name="station_urdf" value="$(find autocharge)/urdf/station.urdf"/>
+    <param name="docks_file" value="$(arg docks_file)"/>
     <param name="start_x" value="$(arg start_x)"/>
     <param name="start_y" value="$(arg start_y)"/>
     <param name="start_yaw" value="$(arg start_yaw)"/>

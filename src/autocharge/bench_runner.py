@@ -56,6 +56,8 @@ def run_attempt(i, pose, a, out):
             "camera_renderer:=" + a.renderer]
     if a.docking_config:
         args.append("docking_config:=" + os.path.abspath(a.docking_config))
+    if a.controller:
+        args.append("controller:=" + a.controller)
     t0 = time.monotonic()
     launch_docking(pose.x, pose.y, pose.yaw, result_file, os.path.join(out, "log", "%03d" % i),
                    args, timeout=a.time_limit * 20 + 120)
@@ -72,7 +74,7 @@ def run_attempt(i, pose, a, out):
 def progress(done, n, ok, t0):
     eta = (time.monotonic() - t0) / done * (n - done) if done else float("nan")
     bar = "#" * int(30 * done / n)
-    sys.stderr.write("\r[%-30s] %d/%d docked %.0f%% ETA %4.0f s" % (bar, done, n, 100.0 * ok / done, eta))
+    sys.stderr.write("\r[%-30s] %d/%d charged %.0f%% ETA %4.0f s" % (bar, done, n, 100.0 * ok / done, eta))
     sys.stderr.flush()
 
 
@@ -83,22 +85,23 @@ def plot_envelope(results, env, path):
     fig, ax = plt.subplots(figsize=(7, 6))
     ax.add_patch(plt.Rectangle((env.tag_x, -0.15), 0.04, 0.30, color="0.3"))
     ax.axhline(0.0, color="0.6", lw=0.8, ls="--")
-    colours = {"docked": "tab:green"}
+    colours = {"charged": "tab:green", "docked_not_charging": "tab:orange"}
     for r in results:
         s = r["start"]
         c = colours.get(r["result"], "tab:red")
         ax.plot(s["x"], s["y"], "o", color=c, ms=5)
         ax.arrow(s["x"], s["y"], 0.12 * math.cos(s["yaw"]), 0.12 * math.sin(s["yaw"]), color=c, width=0.004)
-        if r["result"] == "docked":
-            ax.annotate("%.0f" % (abs(r["lateral_error"]) * 1e3), (s["x"], s["y"]), fontsize=6,
-                        xytext=(3, 3), textcoords="offset points")
+        if r.get("docked"):
+            ax.annotate("%.0f" % (abs(r.get("pad_offset", float("nan"))) * 1e3), (s["x"], s["y"]),
+                        fontsize=6, xytext=(3, 3), textcoords="offset points")
         else:
             ax.annotate(r["result"], (s["x"], s["y"]), fontsize=6, color="tab:red",
                         xytext=(3, -8), textcoords="offset points")
     ax.set_aspect("equal")
     ax.set_xlabel("world x [m]")
     ax.set_ylabel("world y [m]")
-    ax.set_title("start poses: green docked (label |lateral error| mm), red failed")
+    ax.set_title("start poses: green charged, orange stopped off the pad (label: receiver to "
+                 "pad centre [mm]), red failed", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -110,13 +113,19 @@ def report(s, results, out):
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(s, f, indent=1)
     plot_envelope(results, bm.Envelope(), os.path.join(out, "envelope.png"))
+    print("errors of the %d attempts that ended stopped; time: to charge" % s["stopped"])
     print("%-16s %10s %10s %10s" % ("", "median", "p95", "max"))
     for key, scale, unit in (("lateral_error", 1e3, "mm"), ("heading_error", math.degrees(1), "deg"),
-                             ("distance_error", 1e3, "mm"), ("time", 1, "s"), ("path_length", 1, "m")):
+                             ("distance_error", 1e3, "mm"), ("pad_offset", 1e3, "mm"),
+                             ("time", 1, "s"), ("path_length", 1, "m")):
         st = s[key]
         print("%-16s %10.2f %10.2f %10.2f  [%s]" % (key, st["median"] * scale, st["p95"] * scale,
                                                    st["max"] * scale, unit))
     print("outcomes: %s" % ", ".join("%s %d" % kv for kv in sorted(s["outcomes"].items())))
+    print("charged %d of %d (%.1f %%, 95 %% interval %.1f-%.1f %%); stopped (the thesis's criterion) "
+          "%d (%.1f %%)" % (s["charged"], s["attempts"], 100 * s["success_rate"],
+                             100 * s["success_ci95"][0], 100 * s["success_ci95"][1], s["stopped"],
+                             100 * s["stopped_rate"]))
     print("wall-clock waits expired: %d in %d attempts (0: the run did not depend on load)"
           % (s["wall_timeouts"], s["attempts_with_wall_timeouts"]))
     print(bm.summary_line(s))
@@ -144,7 +153,7 @@ def merge(dirs, out):
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="benchmark", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--n", type=int, default=50, help="attempts (default 50)")
+    ap.add_argument("--n", type=int, default=200, help="attempts (default 200)")
     ap.add_argument("--seed", type=int, default=1, help="seed of the start poses (default 1)")
     ap.add_argument("--poses", help="CSV (x,y,yaw) or YAML list of start poses in world [m, m, rad]")
     ap.add_argument("--jobs", type=int, default=max(1, os.cpu_count() or 1),
@@ -155,6 +164,8 @@ def main(argv=None):
     ap.add_argument("--renderer", choices=("fast", "pybullet"), default="fast",
                     help="camera renderer of the simulation (default fast)")
     ap.add_argument("--docking-config", help="YAML of docking parameters (default config/docking.yaml)")
+    ap.add_argument("--controller", choices=("thesis", "smooth"),
+                    help="docking controller (default: as the launch file)")
     ap.add_argument("--time-limit", type=float, default=120.0, help="[s] sim time per attempt")
     ap.add_argument("--shard", help="K/N: run only the K-th of N disjoint slices of the attempts")
     ap.add_argument("--merge", nargs="+", metavar="DIR",
@@ -175,11 +186,12 @@ def main(argv=None):
         futures = [pool.submit(run_attempt, i, poses[i], a, out) for i in indices]
         for f in as_completed(futures):
             results.append(f.result())
-            progress(len(results), len(indices), sum(r["result"] == "docked" for r in results), t0)
+            progress(len(results), len(indices), sum(r["result"] == "charged" for r in results), t0)
     sys.stderr.write("\n")
     results.sort(key=lambda r: r["attempt"])
     s = bm.summarize(results)
     s.update(seed=a.seed, noise=a.noise, width=a.width, height=a.height, renderer=a.renderer,
+             controller=a.controller or "",
              docking_config=file_id(a.docking_config or os.path.join(ROOT, "config", "docking.yaml")),
              time_limit=a.time_limit, poses_file=file_id(a.poses) if a.poses else "",
              poses_total=len(poses), shard=a.shard or "", commit=commit(),

@@ -1,11 +1,11 @@
 """Monte-Carlo docking benchmark: start poses, statistics (no ROS; the runner is
 ``scripts/benchmark``).
 
-Start envelope (thesis 3.2, figure 3.8: the robot is brought near the station with the tag in
-view): the camera ``distance`` [m] from the tag in [d_low, d_high]; its position bearing from
-the tag's perpendicular line ``theta`` [rad] within the camera's half field of view less a
-margin; the robot's heading such that the tag's bearing in the image ``beta = theta - epsilon``
-is within the same bound. Poses are drawn with numpy's seeded generator, so the same seed gives
+Start envelope (what a robot meets after navigating near a station, the thesis's figure 3.8
+widened): the camera ``distance`` [m] from the tag in [d_low, d_high]; its position bearing from
+the tag's perpendicular line ``theta`` [rad] within ``max_offset_angle``; the robot's heading
+such that the tag's bearing in the image ``beta = theta - epsilon`` is within the camera's half
+field of view less a margin. Poses are drawn with numpy's seeded generator, so the same seed gives
 the same poses whatever the parallelism.
 
 World frame as the simulation's: the tag faces -x from (tag_x, 0); yaw 0 faces the tag.
@@ -23,10 +23,11 @@ from autocharge.geometry import wrap_angle
 
 @dataclass
 class Envelope:
-    distance_low: float = 1.0        # [m] nearest start, camera to tag
-    distance_high: float = 3.0       # [m] farthest start
+    distance_low: float = 0.6        # [m] nearest start, camera to tag
+    distance_high: float = 3.5       # [m] farthest start
+    max_offset_angle: float = math.radians(25)  # [rad] |theta|: off the tag's perpendicular line
     horizontal_fov: float = 1.0472   # [rad] camera's horizontal field of view
-    margin: float = math.radians(8)  # [rad] the tag stays this far inside the image edge
+    margin: float = math.radians(10)  # [rad] the tag's centre stays this far inside the image edge
     tag_x: float = -0.04             # [m] world x of the tag face
     camera_x: float = 0.04           # [m] camera_link ahead of base_link (urdf/robot.urdf)
 
@@ -35,6 +36,7 @@ class Envelope:
         self.distance_high = check("distance_high", self.distance_high, self.distance_low)
         self.horizontal_fov = check("horizontal_fov", self.horizontal_fov, 0.0, math.pi, low_open=True)
         self.margin = check("margin", self.margin, 0.0)
+        self.max_offset_angle = check("max_offset_angle", self.max_offset_angle, 0.0, math.pi / 2)
         if self.margin >= self.horizontal_fov / 2:
             raise ConfigError("parameter margin=%g must be below half the field of view" % self.margin)
         self.tag_x = check("tag_x", self.tag_x)
@@ -42,7 +44,7 @@ class Envelope:
 
     @property
     def bearing_limit(self):
-        """[rad] largest |bearing| of the tag in the image, and of the start position."""
+        """[rad] largest |bearing| of the tag's centre in the image."""
         return self.horizontal_fov / 2 - self.margin
 
 
@@ -79,7 +81,7 @@ def sample_start_poses(n, seed, env=None):
     poses = []
     for _ in range(n):
         d = rng.uniform(env.distance_low, env.distance_high)
-        theta = rng.uniform(-lim, lim)
+        theta = rng.uniform(-env.max_offset_angle, env.max_offset_angle)
         beta = rng.uniform(-lim, lim)
         poses.append(pose_from_relation(env, d, theta, theta - beta))
     return poses
@@ -126,17 +128,25 @@ def stats(values):
 
 
 def summarize(results):
-    """Summary dict of per-attempt result dicts (keys as dock_monitor's JSON)."""
+    """Summary dict of per-attempt result dicts (keys as dock_monitor's JSON). Success is
+    charged; the thesis's "stopped" criterion is counted beside it; the errors are over every
+    attempt that ended stopped (charged or not)."""
     n = len(results)
-    ok = [r for r in results if r.get("result") == "docked"]
-    low, high = wilson_interval(len(ok), n)
+    charged = [r for r in results if r.get("result") == "charged"]
+    stopped = [r for r in results if r.get("docked")]
+    low, high = wilson_interval(len(charged), n)
     reasons = {}
     for r in results:
         reasons[r.get("result", "broken")] = reasons.get(r.get("result", "broken"), 0) + 1
-    out = dict(attempts=n, docked=len(ok), success_rate=(len(ok) / n if n else float("nan")),
-               success_ci95=(low, high), outcomes=reasons)
-    for key in ("lateral_error", "heading_error", "distance_error", "time", "path_length"):
-        out[key] = stats([r.get(key) for r in ok])._asdict()
+    out = dict(attempts=n, charged=len(charged), stopped=len(stopped),
+               success_rate=(len(charged) / n if n else float("nan")), success_ci95=(low, high),
+               stopped_rate=(len(stopped) / n if n else float("nan")), outcomes=reasons)
+    for key in ("lateral_error", "heading_error", "distance_error", "pad_offset", "path_length"):
+        out[key] = stats([r.get(key) for r in stopped])._asdict()
+    out["time"] = stats([r.get("time") for r in charged])._asdict()  # [s] to charge
+    out["pad_offset_along"] = stats([r.get("pad_along") for r in stopped])._asdict()
+    out["pad_offset_across"] = stats([r.get("pad_across") for r in stopped])._asdict()
+    out["contacts"] = reasons.get("contact", 0)
     out["real_time_factor"] = stats([r.get("real_time_factor") for r in results]).median
     out["wall_timeouts"] = sum(int(r.get("wall_timeouts", 0) or 0) for r in results)
     out["attempts_with_wall_timeouts"] = sum(1 for r in results if r.get("wall_timeouts"))
@@ -162,7 +172,8 @@ def shard_indices(count, shard):
 
 
 # what a run's summary records of how it was made; shards merge only when these agree
-RUN_KEYS = ("seed", "noise", "width", "height", "renderer", "docking_config", "time_limit",
+RUN_KEYS = ("seed", "noise", "width", "height", "renderer", "controller", "docking_config",
+            "time_limit",
             "poses_file", "poses_total", "commit")
 
 
@@ -191,11 +202,13 @@ def merge_results(shard_summaries, shard_results):
 
 
 def summary_line(s):
-    """The benchmark's last line, one machine-readable summary."""
-    return ("benchmark: attempts %d docked %d success_rate %.3f ci95 %.3f-%.3f "
+    """The benchmark's last line, one machine-readable summary; success = charged."""
+    deg = math.degrees
+    return ("benchmark: attempts %d charged %d success_rate %.3f ci95 %.3f-%.3f "
             "lateral_mm_median %.1f lateral_mm_p95 %.1f heading_deg_median %.2f "
-            "distance_mm_median %.1f real_time_factor %.2f"
-            % (s["attempts"], s["docked"], s["success_rate"], s["success_ci95"][0],
+            "heading_deg_p95 %.2f distance_mm_median %.1f real_time_factor %.2f"
+            % (s["attempts"], s["charged"], s["success_rate"], s["success_ci95"][0],
                s["success_ci95"][1], s["lateral_error"]["median"] * 1e3,
-               s["lateral_error"]["p95"] * 1e3, math.degrees(s["heading_error"]["median"]),
-               s["distance_error"]["median"] * 1e3, s["real_time_factor"]))
+               s["lateral_error"]["p95"] * 1e3, deg(s["heading_error"]["median"]),
+               deg(s["heading_error"]["p95"]), s["distance_error"]["median"] * 1e3,
+               s["real_time_factor"]))

@@ -7,45 +7,62 @@ perpendicular line, the robot facing the tag (heading pi in the station frame).
 
 Errors at the end of a run, from the true camera pose (x, y, yaw) in the station frame:
 lateral [m] = y, heading [rad] = wrap(yaw - pi), distance [m] = x - distance_min
-(negative: closer than the docking point).
+(negative: closer than the docking point); and the robot's charging receiver's offset from the
+pad centre.
+
+Success is physical: the robot charges (the simulation's pad says so from ground truth) for
+``charge_confirm_time``. A robot the controller stopped elsewhere is docked_not_charging; the
+thesis's own criterion, "stopped", stays visible as ``Outcome.docked``.
 """
 import math
 from dataclasses import dataclass
-from typing import NamedTuple, Optional
+from typing import NamedTuple, Optional  # noqa: F401 (Optional: type comment)
 
 from autocharge.config import check
 from autocharge.geometry import wrap_angle
 
-DOCKED, CONTACT, TAG_LOST, LEFT_ENVELOPE, TIME_LIMIT = (
-    "docked", "contact", "tag_lost", "left_envelope", "time_limit")
+CHARGED, DOCKED_NOT_CHARGING, CONTACT, TAG_LOST, LEFT_ENVELOPE, TIME_LIMIT = (
+    "charged", "docked_not_charging", "contact", "tag_lost", "left_envelope", "time_limit")
+# controller phases (thesis and smooth controllers) in which it has stopped for good
+STOP_PHASES = ("docked", "charging", "failed")
 
 
 @dataclass
 class EvaluationConfig:
-    distance_min: float = 0.25    # [m] docking distance camera-to-tag (as the controller's)
+    distance_min: float = 0.25    # [m] docking distance camera-to-tag (the dock database's)
     time_limit: float = 120.0     # [s] sim time allowed for one docking
-    settle_speed: float = 0.002   # [m/s] docked once the controller says so and slower than this
+    settle_speed: float = 0.002   # [m/s] stopped: the controller has stopped and so has the robot
     tag_lost_limit: float = 5.0   # [s] sim time in tag_lost before the run counts as failed
     envelope_radius: float = 4.5  # [m] farther than this from the tag: left the envelope
+    charge_confirm_time: float = 2.0  # [s] sim time charging must hold to count as charged;
+    #                                   also how long a stopped robot off the pad is given
 
     def __post_init__(self):
         for name in ("distance_min", "time_limit", "settle_speed", "tag_lost_limit",
-                     "envelope_radius"):
+                     "envelope_radius", "charge_confirm_time"):
             setattr(self, name, check(name, getattr(self, name), 0.0, low_open=True))
 
 
 class Outcome(NamedTuple):
-    result: str               # DOCKED or one of the failure reasons
+    result: str               # CHARGED or one of the failure reasons
     lateral_error: float      # [m]
     heading_error: float      # [rad]
     distance_error: float     # [m]
     time: float               # [s] sim time from start to outcome
     path_length: float        # [m] travelled by the camera
     min_clearance: float      # [m] smallest camera x in the station frame seen
+    stopped: bool             # the controller stopped the robot for good (the thesis's "docked")
+    pad_along: float          # [m] receiver centre from the pad centre along the station x
+    pad_across: float         # [m] ... and across (station y)
+
+    @property
+    def charged(self):
+        return self.result == CHARGED
 
     @property
     def docked(self):
-        return self.result == DOCKED
+        """The thesis's own criterion: the controller stopped the robot (wherever)."""
+        return self.stopped
 
 
 class DockEvaluator:
@@ -58,18 +75,24 @@ class DockEvaluator:
         self.last_xy = None             # [m]
         self.path_length = 0.0          # [m]
         self.min_clearance = math.inf   # [m]
-        self.contact_time = None        # [s] first contact with the station before docking
         self.tag_lost_since = None      # [s]
+        self.charging_since = None      # [s]
+        self.stopped_since = None       # [s] stopped for good and not charging
         self.outcome = None             # type: Optional[Outcome]
 
     def errors(self, x, y, yaw):
         """(lateral [m], heading [rad], distance [m]) errors of a camera pose in the station frame."""
         return y, wrap_angle(yaw - math.pi), x - self.config.distance_min
 
-    def update(self, t, x, y, yaw, speed, phase, contact):
+    @staticmethod
+    def _since(since, t, condition):
+        return (t if since is None else since) if condition else None
+
+    def update(self, t, x, y, yaw, speed, phase, contact, charging=False, pad_offset=(0.0, 0.0)):
         """One ground-truth sample: time [s], camera pose in the station frame [m, m, rad], its
-        speed [m/s], the controller's last phase (string) and whether the robot touches the
-        station or wall."""
+        speed [m/s], the controller's last phase (string), whether the robot touches the
+        station or wall, whether it charges (ground truth) and its receiver's offset from the
+        pad centre (along, across) [m]."""
         if self.outcome is not None:
             return self.outcome
         c = self.config
@@ -80,34 +103,38 @@ class DockEvaluator:
         self.last_xy = (x, y)
         self.min_clearance = min(self.min_clearance, x)
         elapsed = t - self.start_time
+        self.charging_since = self._since(self.charging_since, t, charging)
+        stopped = phase in STOP_PHASES and abs(speed) < c.settle_speed and not charging
+        self.stopped_since = self._since(self.stopped_since, t, stopped)
+        self.tag_lost_since = self._since(self.tag_lost_since, t, phase == "tag_lost")
         result = None
         if contact:
             result = CONTACT
-        elif phase == "docked" and abs(speed) < c.settle_speed:
-            result = DOCKED
+        elif self.charging_since is not None and t - self.charging_since >= c.charge_confirm_time:
+            result = CHARGED
+        elif self.stopped_since is not None and t - self.stopped_since >= c.charge_confirm_time:
+            result = DOCKED_NOT_CHARGING
         elif math.hypot(x, y) > c.envelope_radius or x < 0.0:
             result = LEFT_ENVELOPE
         elif elapsed > c.time_limit:
             result = TIME_LIMIT
-        else:
-            if phase == "tag_lost":
-                self.tag_lost_since = t if self.tag_lost_since is None else self.tag_lost_since
-                if t - self.tag_lost_since > c.tag_lost_limit:
-                    result = TAG_LOST
-            else:
-                self.tag_lost_since = None
+        elif self.tag_lost_since is not None and t - self.tag_lost_since > c.tag_lost_limit:
+            result = TAG_LOST
         if result is None:
             return None
         lateral, heading, distance = self.errors(x, y, yaw)
         self.outcome = Outcome(result, lateral, heading, distance, elapsed, self.path_length,
-                               self.min_clearance)
+                               self.min_clearance, result in (CHARGED, DOCKED_NOT_CHARGING),
+                               pad_offset[0], pad_offset[1])
         return self.outcome
 
 
 def summary_line(outcome, real_time_factor):
     """The demo's one machine-readable line (errors in mm and deg, for a person)."""
-    return ("docked: %s result: %s lateral_error_mm: %.1f heading_error_deg: %.2f "
-            "distance_error_mm: %.1f sim_time_s: %.1f real_time_factor: %.2f"
-            % ("yes" if outcome.docked else "no", outcome.result, outcome.lateral_error * 1e3,
-               math.degrees(outcome.heading_error), outcome.distance_error * 1e3, outcome.time,
-               real_time_factor))
+    yes = lambda v: "yes" if v else "no"
+    return ("charged: %s docked: %s result: %s lateral_error_mm: %.1f heading_error_deg: %.2f "
+            "distance_error_mm: %.1f pad_offset_mm: %.1f sim_time_s: %.1f real_time_factor: %.2f"
+            % (yes(outcome.charged), yes(outcome.docked), outcome.result,
+               outcome.lateral_error * 1e3, math.degrees(outcome.heading_error),
+               outcome.distance_error * 1e3, math.hypot(outcome.pad_along, outcome.pad_across) * 1e3,
+               outcome.time, real_time_factor))

@@ -14,7 +14,8 @@ BENCHMARK = os.path.join(ROOT, "scripts", "benchmark")
 ATTEMPTS = 3
 # what does not depend on the wall clock: must be equal to the last digit
 DETERMINISTIC = ("result", "lateral_error", "heading_error", "distance_error", "time",
-                 "path_length", "min_clearance", "frames", "frames_missed", "start")
+                 "path_length", "min_clearance", "frames", "frames_missed", "start", "pad_along",
+                 "pad_across", "phase")
 
 
 def benchmark(*args):
@@ -50,11 +51,11 @@ def test_summary_is_valid(runs):
     assert sum(s["outcomes"].values()) == ATTEMPTS
     assert "broken" not in s["outcomes"], s["outcomes"]
     assert 0.0 <= s["success_ci95"][0] <= s["success_rate"] <= s["success_ci95"][1] <= 1.0
-    assert s["docked"] >= 1  # the straight-on start
+    assert s["charged"] >= 1  # the straight-on start
     assert s["lateral_error"]["median"] <= s["lateral_error"]["p95"] <= s["lateral_error"]["max"]
     assert s["renderer"] == "fast" and s["commit"]
     last = out.strip().splitlines()[-1]
-    assert last.startswith("benchmark: attempts %d docked %d" % (ATTEMPTS, s["docked"]))
+    assert last.startswith("benchmark: attempts %d charged %d" % (ATTEMPTS, s["charged"]))
     assert os.path.getsize(str(top / "single" / "envelope.png")) > 1000
 
 
@@ -81,8 +82,9 @@ def test_merged_shards_equal_one_run(runs):
         a, b = load(top / "single", "attempt_%03d.json" % i), load(top / "merged", "attempt_%03d.json" % i)
         assert {k: a[k] for k in DETERMINISTIC} == {k: b[k] for k in DETERMINISTIC}, i
     s, m = load(top / "single", "summary.json"), load(top / "merged", "summary.json")
-    for key in ("attempts", "docked", "success_rate", "success_ci95", "outcomes", "lateral_error",
-                "heading_error", "distance_error", "time", "path_length"):
+    for key in ("attempts", "charged", "stopped", "success_rate", "success_ci95", "outcomes",
+                "lateral_error", "heading_error", "distance_error", "pad_offset", "time",
+                "path_length"):
         assert s[key] == m[key], key
     assert m["shards"] == 2
     # the last line differs only in the wall-clock real-time factor

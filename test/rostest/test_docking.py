@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """rostest: one simulated docking from the start pose the .test file gives, judged by the
-ground-truth monitor (dock_result). Tolerances are the package's stated docking accuracy."""
+ground-truth monitor (dock_result): the robot charges on the station's pad (the simulated
+charger's word, from ground truth), and the camera ends within the package's stated docking
+accuracy."""
 import json
 import math
 import sys
@@ -22,7 +24,7 @@ class DockingTest(unittest.TestCase):
         msg = rospy.wait_for_message("dock_result", String, timeout=WAIT)
         r = json.loads(msg.data)
         rospy.loginfo("result: %s", r["summary"])
-        self.assertEqual(r["result"], "docked", r["summary"])
+        self.assertEqual(r["result"], "charged", r["summary"])
         self.assertNotEqual(r["result"], "contact")
         self.assertGreater(r["min_clearance"], 0.0, "the camera passed the station's face")
         self.assertLess(abs(r["lateral_error"]), LATERAL_TOL, r["summary"])

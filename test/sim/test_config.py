@@ -33,8 +33,8 @@ def test_yaml_has_every_parameter_with_its_default_and_a_comment():
 
 @pytest.mark.parametrize("field, value", [
     ("robot_urdf", "/nonexistent/robot.urdf"), ("physics_rate", 0.0), ("wheel_torque", -1.0),
-    ("camera_width", 640.5), ("camera_noise_stddev", float("nan")), ("tag_id", 100000),
-    ("tag_dictionary", "DICT_NOPE"), ("start_x", 0.5), ("gui", "yes"),
+    ("camera_width", 640.5), ("camera_noise_stddev", float("nan")), ("docks_file", "/nonexistent.yaml"),
+    ("camera_renderer", "opengl"), ("start_x", 25.0), ("gui", "yes"),
     ("odometry_source", "gps"), ("lockstep_timeout", 0.0), ("update_rate", 1000.0)])
 def test_bad_parameter_is_refused(field, value):
     values = dict(robot_urdf=ROBOT_URDF, station_urdf=STATION_URDF)

@@ -14,7 +14,7 @@ def test_sampled_poses_lie_inside_the_envelope():
     for p in poses:
         d, theta, beta = bm.relation_from_pose(env, p)
         assert env.distance_low - TOL <= d <= env.distance_high + TOL
-        assert abs(theta) <= env.bearing_limit + TOL  # position inside the view cone
+        assert abs(theta) <= env.max_offset_angle + TOL  # off the line at most 25 deg
         assert abs(beta) <= env.bearing_limit + TOL   # tag inside the image with the margin
     xs = [p.x for p in poses]
     assert max(xs) < env.tag_x  # all in front of the station
@@ -44,18 +44,28 @@ def test_wilson_interval_by_hand():
     assert bm.wilson_interval(10, 10)[1] == pytest.approx(1.0, abs=TOL)
 
 
-def test_summary_counts_outcomes_and_uses_docked_errors_only():
-    results = [dict(result="docked", lateral_error=e, heading_error=0.01, distance_error=0.0,
-                    time=30.0, path_length=2.5, real_time_factor=1.5) for e in (0.001, -0.003, 0.002)]
-    results.append(dict(result="tag_lost", lateral_error=0.5, real_time_factor=1.5))
+def test_summary_counts_charged_and_uses_the_errors_of_every_stopped_attempt():
+    stopped = dict(heading_error=0.01, distance_error=0.0, path_length=2.5, real_time_factor=1.5,
+                   docked=True, pad_offset=0.01, pad_along=0.0, pad_across=0.01)
+    results = [dict(stopped, result="charged", lateral_error=e, time=30.0)
+               for e in (0.001, -0.003, 0.002)]
+    results.append(dict(stopped, result="docked_not_charging", lateral_error=0.05, time=40.0))
+    results.append(dict(result="tag_lost", lateral_error=0.5, real_time_factor=1.5, docked=False))
     s = bm.summarize(results)
-    assert s["attempts"] == 4 and s["docked"] == 3
-    assert s["success_rate"] == pytest.approx(0.75, abs=TOL)
-    assert s["outcomes"] == {"docked": 3, "tag_lost": 1}
-    assert s["lateral_error"]["median"] == pytest.approx(0.002, abs=TOL)
-    assert s["lateral_error"]["max"] == pytest.approx(0.003, abs=TOL)
+    assert s["attempts"] == 5 and s["charged"] == 3 and s["stopped"] == 4
+    assert s["success_rate"] == pytest.approx(0.6, abs=TOL)
+    assert s["stopped_rate"] == pytest.approx(0.8, abs=TOL)
+    assert s["outcomes"] == {"charged": 3, "docked_not_charging": 1, "tag_lost": 1}
+    # |lateral| of the stopped: 0.001, 0.003, 0.002, 0.05 -> median 0.0025
+    assert s["lateral_error"]["median"] == pytest.approx(0.0025, abs=TOL)
+    assert s["lateral_error"]["max"] == pytest.approx(0.05, abs=TOL)
+    assert s["time"]["median"] == pytest.approx(30.0, abs=TOL)  # to charge: charged ones only
     line = bm.summary_line(s)
-    assert line.startswith("benchmark: attempts 4 docked 3 success_rate 0.750")
+    assert line.startswith("benchmark: attempts 5 charged 3 success_rate 0.600 ci95 ")
+    names = line.split()[1::2]
+    assert names == ["attempts", "charged", "success_rate", "ci95", "lateral_mm_median",
+                     "lateral_mm_p95", "heading_deg_median", "heading_deg_p95",
+                     "distance_mm_median", "real_time_factor"]
 
 
 def test_poses_file(tmp_path):
@@ -81,12 +91,13 @@ def test_shards_are_disjoint_and_cover_every_attempt():
 
 
 def _attempt(i, lateral):
-    return dict(attempt=i, result="docked", lateral_error=lateral, heading_error=0.0,
+    return dict(attempt=i, result="charged", docked=True, lateral_error=lateral, heading_error=0.0,
                 distance_error=0.0, time=20.0, path_length=2.0, real_time_factor=5.0)
 
 
 def test_merge_equals_one_summary_and_refuses_mismatches():
-    run = dict(seed=1, noise=0.0, width=640, height=480, renderer="fast", docking_config="d",
+    run = dict(seed=1, noise=0.0, width=640, height=480, renderer="fast", controller="",
+               docking_config="d",
                time_limit=120.0, poses_file="", poses_total=3, commit="abc", wall_time=10.0)
     results = [_attempt(0, 0.001), _attempt(1, 0.003), _attempt(2, 0.002)]
     merged, attempts = bm.merge_results([run, dict(run)], [[results[0], results[2]], [results[1]]])

@@ -3,36 +3,63 @@ import math
 
 import pytest
 
-from autocharge.evaluation import (CONTACT, DOCKED, LEFT_ENVELOPE, TAG_LOST, TIME_LIMIT,
-                                   DockEvaluator, EvaluationConfig, summary_line)
+from autocharge.evaluation import (CHARGED, CONTACT, DOCKED_NOT_CHARGING, LEFT_ENVELOPE,
+                                   TAG_LOST, TIME_LIMIT, DockEvaluator, EvaluationConfig,
+                                   summary_line)
 
 TOL = 1e-9
+CONFIRM = 2.0  # [s] charge_confirm_time
 
 
 def ev(**kw):
-    return DockEvaluator(EvaluationConfig(**kw))
+    return DockEvaluator(EvaluationConfig(charge_confirm_time=CONFIRM, **kw))
 
 
-def test_docked_errors_from_the_camera_pose():
+def test_charged_once_charging_held_for_the_confirm_time():
     e = ev(distance_min=0.25)
-    assert e.update(0.0, 2.0, 0.1, math.pi, 0.1, "phase1", False) is None
+    assert e.update(0.0, 2.0, 0.1, math.pi, 0.1, "approach", False) is None
     # camera 0.26 m from the tag face, 4 mm to the tag's +x side, turned 0.01 rad clockwise
-    out = e.update(30.0, 0.26, 0.004, math.pi - 0.01, 0.0, "docked", False)
-    assert out.result == DOCKED and out.docked
+    assert e.update(30.0, 0.26, 0.004, math.pi - 0.01, 0.0, "waiting_for_charge", False,
+                    True, (0.003, 0.004)) is None
+    assert e.update(31.9, 0.26, 0.004, math.pi - 0.01, 0.0, "charging", False, True) is None
+    out = e.update(32.0, 0.26, 0.004, math.pi - 0.01, 0.0, "charging", False, True,
+                   (0.003, 0.004))
+    assert out.result == CHARGED and out.charged and out.docked
     assert out.lateral_error == pytest.approx(0.004, abs=TOL)
     assert out.heading_error == pytest.approx(-0.01, abs=TOL)
     assert out.distance_error == pytest.approx(0.01, abs=TOL)
-    assert out.time == pytest.approx(30.0, abs=TOL)
+    assert out.time == pytest.approx(32.0, abs=TOL)
     assert out.path_length == pytest.approx(math.hypot(1.74, 0.096), abs=TOL)
     assert out.min_clearance == pytest.approx(0.26, abs=TOL)
+    assert (out.pad_along, out.pad_across) == (0.003, 0.004)
     # the outcome is final
-    assert e.update(31.0, 0.1, 0.0, 0.0, 0.0, "phase1", True) is out
+    assert e.update(33.0, 0.1, 0.0, 0.0, 0.0, "approach", True) is out
 
 
-def test_docked_waits_until_the_robot_has_stopped():
+def test_a_charging_gap_restarts_the_confirmation():
+    e = ev()
+    e.update(0.0, 0.25, 0.0, math.pi, 0.0, "charging", False, True)
+    assert e.update(1.5, 0.25, 0.0, math.pi, 0.0, "charging", False, False) is None
+    e.update(1.6, 0.25, 0.0, math.pi, 0.0, "charging", False, True)
+    assert e.update(3.5, 0.25, 0.0, math.pi, 0.0, "charging", False, True) is None
+    assert e.update(3.6, 0.25, 0.0, math.pi, 0.0, "charging", False, True).result == CHARGED
+
+
+def test_stopped_off_the_pad_is_docked_not_charging():
+    """The thesis's "docked" (the controller stopped the robot) that does not charge."""
     e = ev(settle_speed=0.002)
-    assert e.update(0.0, 0.24, 0.0, math.pi, 0.01, "docked", False) is None
-    assert e.update(0.1, 0.239, 0.0, math.pi, 0.001, "docked", False).result == DOCKED
+    assert e.update(0.0, 0.24, 0.05, math.pi, 0.01, "docked", False) is None  # still moving
+    assert e.update(0.1, 0.24, 0.05, math.pi, 0.001, "docked", False) is None
+    out = e.update(2.1, 0.24, 0.05, math.pi, 0.0, "docked", False)
+    assert out.result == DOCKED_NOT_CHARGING and out.docked and not out.charged
+    assert out.lateral_error == pytest.approx(0.05, abs=TOL)
+
+
+def test_waiting_for_charge_is_not_a_stop():
+    """The smooth controller waits for the charge, then retries: not judged while it waits."""
+    e = ev()
+    for t in (0.0, 1.0, 2.5, 4.0):
+        assert e.update(t, 0.25, 0.03, math.pi, 0.0, "waiting_for_charge", False) is None
 
 
 def test_contact_before_docking_fails():
@@ -54,9 +81,12 @@ def test_time_limit_and_envelope():
 
 
 def test_summary_line_is_machine_readable():
-    out = ev().update(0.0, 0.25, -0.0032, math.pi, 0.0, "docked", False)
+    e = ev()
+    e.update(0.0, 0.25, -0.0032, math.pi, 0.0, "charging", False, True, (0.003, -0.004))
+    out = e.update(2.0, 0.25, -0.0032, math.pi, 0.0, "charging", False, True, (0.003, -0.004))
     line = summary_line(out, 1.25)
+    assert line.startswith("charged: yes docked: yes result: charged lateral_error_mm: ")
     fields = dict(zip(line.split()[::2], line.split()[1::2]))
-    assert fields["docked:"] == "yes"
     assert float(fields["lateral_error_mm:"]) == pytest.approx(-3.2, abs=0.05)
+    assert float(fields["pad_offset_mm:"]) == pytest.approx(5.0, abs=0.05)
     assert float(fields["real_time_factor:"]) == pytest.approx(1.25, abs=0.005)

@@ -15,6 +15,9 @@ Publishes   /clock (rosgraph_msgs/Clock) at ~update_rate and at every camera fra
             ground_truth/odom (nav_msgs/Odometry) world -> base_link
             ground_truth/contact (std_msgs/Bool, latched, on change) true while the robot
             touches station or wall
+            battery_state (sensor_msgs/BatteryState) at ~battery_rate: CHARGING while the
+            robot's receiver is on a dock's pad (autocharge.charging, from ground truth)
+            ground_truth/charging (std_msgs/Bool) the same, for evaluation
             camera/image_raw (sensor_msgs/Image, rgb8), camera/camera_info (sensor_msgs/CameraInfo)
 The state topics go out at ``~update_rate`` and at the stamp of every camera frame, before it.
 """
@@ -29,11 +32,11 @@ import tf2_ros
 from geometry_msgs.msg import TransformStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image, JointState
+from sensor_msgs.msg import BatteryState, CameraInfo, Image, JointState
 from std_msgs.msg import Bool
 from tf2_msgs.msg import TFMessage
 
-from autocharge import geometry, kinematics
+from autocharge import charging, geometry, kinematics
 from autocharge.config import ConfigError, check
 from autocharge.ros import params
 from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, numpy_to_image,
@@ -41,7 +44,7 @@ from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, num
 from autocharge.ros.wall_timeouts import WallTimeouts
 from autocharge.sim.pacing import Pacer
 from autocharge.sim.stagetimer import StageTimer
-from autocharge.sim.world import STATION_X, STATION_YAW, World, WorldConfig
+from autocharge.sim.world import World, WorldConfig
 
 # Odometry covariance, as gazebo_ros_diff_drive fills it: (x, y, z, roll, pitch, yaw) diagonal
 # [m^2, rad^2]; z, roll and pitch are not observed by a planar robot (huge variance).
@@ -60,8 +63,18 @@ class BridgeConfig(WorldConfig):
     odometry_frame: str = "odom"
     robot_base_frame: str = "base_link"
     world_frame: str = "world"
-    station_frame: str = "station"
     camera_frame: str = "camera_link_optical"  # frame_id of the images
+    battery_rate: float = 2.0           # [Hz] battery_state and ground_truth/charging (sim time)
+    charge_tolerance: float = 0.02      # [m] receiver to pad centre, radial, for charging
+    charge_heading_tolerance: float = 0.0872664626  # [rad] from facing the tag (5 deg)
+    charge_stop_speed: float = 0.005    # [m/s] the receiver slower than this stands still
+    charge_stop_turn_rate: float = 0.02  # [rad/s] and turning slower than this
+    battery_initial: float = 0.5        # [-] state of charge at the start
+    battery_charge_rate: float = 0.005  # [1/s] state of charge gained per second on a pad
+    battery_discharge_rate: float = 0.0002  # [1/s] lost per second off the pads
+    battery_voltage_empty: float = 6.6  # [V] at 0 %
+    battery_voltage_full: float = 8.4   # [V] at 100 %
+    battery_charge_voltage_rise: float = 0.2  # [V] the charger lifts the voltage by this
     pace: float = 1.0                   # [-] target real-time factor, 0 = as fast as possible
     lockstep: bool = False              # wait for a cmd_vel after each camera frame
     lockstep_timeout: float = 1.0       # [s] wall clock: give up waiting and go on
@@ -76,8 +89,11 @@ class BridgeConfig(WorldConfig):
         if self.odometry_source not in ("world", "encoder"):
             raise ConfigError("parameter odometry_source=%r must be world or encoder"
                               % (self.odometry_source,))
-        for name in ("odometry_frame", "robot_base_frame", "world_frame", "station_frame",
-                     "camera_frame"):
+        self.battery_rate = check("battery_rate", self.battery_rate, 0.0, self.physics_rate,
+                                  low_open=True)
+        self.charging_config()
+        self.battery_config()
+        for name in ("odometry_frame", "robot_base_frame", "world_frame", "camera_frame"):
             if not isinstance(getattr(self, name), str) or not getattr(self, name):
                 raise ConfigError("parameter %s=%r is not a frame name"
                                   % (name, getattr(self, name)))
@@ -87,6 +103,15 @@ class BridgeConfig(WorldConfig):
         self.lockstep_timeout = check("lockstep_timeout", self.lockstep_timeout, 0.0, 60.0,
                                       low_open=True)
         self.startup_timeout = check("startup_timeout", self.startup_timeout, 0.0)
+
+    def charging_config(self):
+        return charging.ChargingConfig(self.charge_tolerance, self.charge_heading_tolerance,
+                                       self.charge_stop_speed, self.charge_stop_turn_rate)
+
+    def battery_config(self):
+        return charging.BatteryConfig(self.battery_initial, self.battery_charge_rate,
+                                      self.battery_discharge_rate, self.battery_voltage_empty,
+                                      self.battery_voltage_full, self.battery_charge_voltage_rise)
 
 
 def _sync_publisher(topic, msg_class):
@@ -135,6 +160,11 @@ class BridgeNode:
         self.truth_pub = _sync_publisher("ground_truth/odom", Odometry)
         # latched, on change only: a Bool per state update cost a write per subscriber
         self.contact_pub = rospy.Publisher("ground_truth/contact", Bool, queue_size=1, latch=True)
+        self.battery_pub = _sync_publisher("battery_state", BatteryState)
+        self.charging_pub = rospy.Publisher("ground_truth/charging", Bool, queue_size=1, latch=True)
+        self.charging = cfg.charging_config()
+        self.battery = charging.Battery(cfg.battery_config())
+        self._charging_dock = ""            # id of the dock the robot charges on, None: none
         self.image_pub = _sync_publisher("camera/image_raw", Image)
         self.info_pub = _sync_publisher("camera/camera_info", CameraInfo)
         self.tf_pub = _sync_publisher("/tf", TFMessage)  # what tf2_ros's broadcaster does
@@ -169,12 +199,13 @@ class BridgeNode:
         cfg, world = self.cfg, self.world
         pacer = Pacer(cfg.pace)
         half = 0.5 * world.dt  # events are due when sim time is within half a step of them
-        next_update, next_camera = 0.0, 0.0
+        next_update, next_camera, next_battery = 0.0, 0.0, 0.0
         try:
             self._publish_static()
             if cfg.lockstep:
                 t0 = self._await_pipeline()
                 next_camera, next_update = t0 + 1.0 / cfg.camera_rate, t0 + 1.0 / cfg.update_rate
+                next_battery = t0
             stages = self.stages
             while not (self._stopping or rospy.is_shutdown()):
                 t = world.time + self._offset
@@ -194,6 +225,9 @@ class BridgeNode:
                     next_update += 1.0 / cfg.update_rate
                     stages.start("state")
                     self._publish_state(t)
+                if t >= next_battery - half:
+                    next_battery += 1.0 / cfg.battery_rate
+                    self._publish_battery(t)
                 with self._lock:
                     pending, self._pending = self._pending, None
                 if pending is not None:
@@ -274,11 +308,43 @@ class BridgeNode:
     # ---- output ---------------------------------------------------------------------------
     def _publish_static(self):
         cfg = self.cfg
-        station = geometry.planar_transform(STATION_X, 0.0, STATION_YAW)
         odom = (geometry.planar_transform(cfg.start_x, cfg.start_y, cfg.start_yaw)
                 if cfg.odometry_source == "encoder" else np.eye(4))
-        self.tf_static.sendTransform([self._tf(0.0, cfg.world_frame, cfg.station_frame, station),
-                                      self._tf(0.0, cfg.world_frame, cfg.odometry_frame, odom)])
+        self.tf_static.sendTransform(
+            [self._tf(0.0, cfg.world_frame, d.frame, d.T_world_station())
+             for d in self.world.docks.values()]
+            + [self._tf(0.0, cfg.world_frame, cfg.odometry_frame, odom)])
+
+    def _publish_battery(self, t):
+        """Charging from ground truth (autocharge.charging), the battery, and their topics."""
+        world = self.world
+        receiver = world.receiver_pose()
+        lin, ang = world.base_twist()
+        # the receiver's speed: base_link's plus the turn's lever arm
+        offset = world.base_pose()[:3, :3].T @ (receiver[:3, 3] - world.base_pose()[:3, 3])
+        speed = float(np.linalg.norm((lin + np.cross(ang, offset))[:2]))
+        yaw = float(np.arctan2(receiver[1, 0], receiver[0, 0]))
+        dock = next((d.id for d in world.docks.values()
+                     if charging.is_charging(self.charging, d, receiver[:2, 3], yaw, speed,
+                                             float(ang[2]))), None)
+        if dock != self._charging_dock:
+            rospy.loginfo("pybullet_bridge: %s at t=%.3f s",
+                          "charging on dock %s" % dock if dock else "not charging", t)
+            self._charging_dock = dock
+        self.charging_pub.publish(Bool(data=dock is not None))
+        self.battery.update(t, dock is not None)
+        msg = BatteryState(voltage=self.battery.voltage, percentage=self.battery.level,
+                           present=True, current=float("nan"), charge=float("nan"),
+                           capacity=float("nan"), design_capacity=float("nan"),
+                           temperature=float("nan"),
+                           power_supply_status=(BatteryState.POWER_SUPPLY_STATUS_CHARGING
+                                                if dock else
+                                                BatteryState.POWER_SUPPLY_STATUS_DISCHARGING),
+                           power_supply_health=BatteryState.POWER_SUPPLY_HEALTH_GOOD,
+                           power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO)
+        msg.header.stamp = sec_to_stamp(t)
+        msg.header.frame_id = "charging_link"
+        self.battery_pub.publish(msg)
 
     def _publish_state(self, t, truth=True):
         if self._last_stamp == t:  # once per stamp: tf2 rejects repeated stamps

@@ -8,6 +8,9 @@ autocharge.ros.wall_timeouts, reported in the result); reads the static transfor
 (nav_msgs/Path, for rviz's trace) and, when the run ends, ``dock_result`` (std_msgs/String with
 one JSON object, latched), writes it to ``~result_file`` and logs the summary line.
 """
+import bisect
+import collections
+import dataclasses
 import json
 import math
 import threading
@@ -19,10 +22,12 @@ import tf2_ros
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Bool, String
 
-from autocharge import geometry
-from autocharge.config import check
+from autocharge import charging, geometry
+from autocharge.config import ConfigError, check
+from autocharge.docks import Dock, load_docks
 from autocharge.evaluation import DockEvaluator, EvaluationConfig, summary_line
 from autocharge.msg import AlvarMarkers, DockingState
 from autocharge.ros import params
@@ -37,13 +42,15 @@ QUEUE = 100000
 @dataclass
 class MonitorConfig:
     world_frame: str = "world"
-    station_frame: str = "station"
     base_frame: str = "base_link"
     camera_frame: str = "camera_link"
+    receiver_frame: str = "charging_link"  # the robot's charging receiver (urdf/robot.urdf)
+    docks_file: str = ""             # dock database; "" = one default station
+    dock_id: str = "station"         # the dock the run docks on
     result_file: str = ""            # JSON result written here when set
     shutdown_on_result: bool = False  # end the node (and a launch with required="true")
     path_spacing: float = 0.02       # [m] minimum distance between poses of robot_path
-    marker_id: int = 0               # [-] the station's tag, for counting missed frames
+    lag_limit: float = 2.0           # [s] sim time a sample waits for the other streams
 
     def __post_init__(self):
         self.path_spacing = check("path_spacing", self.path_spacing, 0.0)
@@ -52,13 +59,26 @@ class MonitorConfig:
 class DockMonitorNode:
     def __init__(self):
         self.cfg = params.load(MonitorConfig)
-        self.evaluator = DockEvaluator(params.load(EvaluationConfig))
+        docks = load_docks(self.cfg.docks_file) if self.cfg.docks_file else None
+        self.dock = (docks or {}).get(self.cfg.dock_id) if docks else Dock(id=self.cfg.dock_id)
+        if self.dock is None:
+            raise ConfigError("dock_monitor: dock %r is not in %s" % (self.cfg.dock_id,
+                                                                       self.cfg.docks_file))
+        # one docking distance: the dock database's
+        self.evaluator = DockEvaluator(EvaluationConfig(**dict(
+            dataclasses.asdict(params.load(EvaluationConfig)), distance_min=self.dock.distance_min)))
+        self.marker_id = self.dock.tag_id
+        self.t_station_world = geometry.invert(self.dock.T_world_station())
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.t_station_world = None
-        self.t_base_camera = None
-        self.phase = "waiting"
+        self.t_base_camera = self.t_base_receiver = None
         self.contact = False
+        self.lock = threading.Lock()
+        # every stream by stamp, so that a sample is judged with the phase and the charging of
+        # its own sim time, whatever order the messages arrive in: (stamp [s], value) lists
+        self.phases = [(-math.inf, "waiting")]
+        self.charging = [(-math.inf, False)]
+        self.samples = collections.deque()  # ground-truth samples not judged yet
         # camera frames the detector answered: stamp [s] -> the station's tag was in it. Counted
         # by stamp between the run's start and end, so that a frame sent again while the
         # simulation waits for the pipeline, or an answer still in flight, counts the same always
@@ -76,54 +96,93 @@ class DockMonitorNode:
         rospy.Subscriber("ground_truth/contact", Bool, self.on_contact, queue_size=QUEUE)
         rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=QUEUE)
         rospy.Subscriber(WALL_TIMEOUTS, KeyValue, self.on_wall_timeouts, queue_size=20)
+        # the simulated charger's state: from ground truth (the bridge's pads), and stamped
+        rospy.Subscriber("battery_state", BatteryState, self.on_battery, queue_size=QUEUE)
 
     def on_wall_timeouts(self, msg):
         if self.evaluator.outcome is None:
             self.wall_timeouts[msg.key] = int(msg.value)
 
     def on_state(self, msg):
-        self.phase = msg.phase
+        with self.lock:
+            self._add(self.phases, msg.header.stamp.to_sec(), msg.phase)
+            self.judge()
+
+    def on_battery(self, msg):
+        with self.lock:
+            self._add(self.charging, msg.header.stamp.to_sec(),
+                      msg.power_supply_status == BatteryState.POWER_SUPPLY_STATUS_CHARGING)
+            self.judge()
+
+    @staticmethod
+    def _add(series, stamp, value):
+        if stamp >= series[-1][0]:
+            series.append((stamp, value))
+        else:  # late: keep the series in stamp order
+            series.insert(bisect.bisect_right([s for s, _ in series], stamp), (stamp, value))
+
+    @staticmethod
+    def _at(series, t):
+        """The value of a stamped series at sim time t (the last one stamped <= t)."""
+        return series[bisect.bisect_right([s for s, _ in series], t) - 1][1]
 
     def on_markers(self, msg):
         if self.evaluator.outcome is None:
-            self.frames[msg.header.stamp.to_sec()] = any(m.id == self.cfg.marker_id
+            self.frames[msg.header.stamp.to_sec()] = any(m.id == self.marker_id
                                                          for m in msg.markers)
 
     def on_contact(self, msg):
         self.contact = self.contact or msg.data  # latched: a touch is never forgotten
 
     def static_transforms(self):
-        if self.t_station_world is None:
+        """The robot's camera and receiver on base_link, read once from tf (the URDF's)."""
+        if self.t_base_camera is None:
             try:
-                self.t_station_world = geometry.invert(transform_to_matrix(self.tf_buffer.lookup_transform(
-                    self.cfg.world_frame, self.cfg.station_frame, rospy.Time(0)).transform))
                 self.t_base_camera = transform_to_matrix(self.tf_buffer.lookup_transform(
                     self.cfg.base_frame, self.cfg.camera_frame, rospy.Time(0)).transform)
+                self.t_base_receiver = transform_to_matrix(self.tf_buffer.lookup_transform(
+                    self.cfg.base_frame, self.cfg.receiver_frame, rospy.Time(0)).transform)
                 # static, read once: stop listening (every /tf message cost both sides time)
                 self.tf_listener.unregister()
             except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
                     tf2_ros.ExtrapolationException) as e:
-                self.t_station_world = None
+                self.t_base_camera = None
                 rospy.logwarn_throttle(5.0, "dock_monitor: waiting for static transforms: %s" % e)
                 return False
         return True
 
     def on_truth(self, msg):
-        if self.evaluator.outcome is not None or not self.static_transforms():
-            return
-        t = msg.header.stamp.to_sec()
-        if self.wall_start is None:
-            self.wall_start, self.sim_start = time.monotonic(), t
-            self.wall_timeouts_before = dict(self.wall_timeouts)
-        t_world_base = pose_to_matrix(msg.pose.pose)
-        cam = self.t_station_world @ t_world_base @ self.t_base_camera
-        x, y = cam[0, 3], cam[1, 3]
-        yaw = math.atan2(cam[1, 0], cam[0, 0])
-        speed = math.hypot(msg.twist.twist.linear.x, msg.twist.twist.linear.y)
-        self.extend_path(msg)
-        outcome = self.evaluator.update(t, x, y, yaw, speed, self.phase, self.contact)
-        if outcome is not None:
-            self.finish(outcome, t)
+        with self.lock:
+            if self.evaluator.outcome is not None or not self.static_transforms():
+                return
+            if self.wall_start is None:
+                self.wall_start, self.sim_start = time.monotonic(), msg.header.stamp.to_sec()
+                self.wall_timeouts_before = dict(self.wall_timeouts)
+            self.extend_path(msg)
+            self.samples.append(msg)
+            self.judge()
+
+    def judge(self):
+        """Judge the samples whose sim time the phase and charging streams have reached (or
+        that waited lag_limit of sim time for them)."""
+        while self.samples and self.evaluator.outcome is None:
+            msg = self.samples[0]
+            t = msg.header.stamp.to_sec()
+            newest = self.samples[-1].header.stamp.to_sec()
+            if (min(self.phases[-1][0], self.charging[-1][0]) < t
+                    and newest - t < self.cfg.lag_limit):
+                return
+            self.samples.popleft()
+            t_world_base = pose_to_matrix(msg.pose.pose)
+            cam = self.t_station_world @ t_world_base @ self.t_base_camera
+            receiver = t_world_base @ self.t_base_receiver
+            yaw = math.atan2(cam[1, 0], cam[0, 0])
+            speed = math.hypot(msg.twist.twist.linear.x, msg.twist.twist.linear.y)
+            outcome = self.evaluator.update(
+                t, cam[0, 3], cam[1, 3], yaw, speed, self._at(self.phases, t), self.contact,
+                self._at(self.charging, t), charging.pad_offset(self.dock, receiver[:2, 3]))
+            if outcome is not None:
+                self.finish(outcome, t)
 
     def extend_path(self, msg):
         p = msg.pose.pose.position
@@ -141,7 +200,10 @@ class DockMonitorNode:
         line = summary_line(outcome, rtf)
         waits = {k: v - self.wall_timeouts_before.get(k, 0) for k, v in self.wall_timeouts.items()}
         frames = [seen for stamp, seen in self.frames.items() if self.sim_start <= stamp <= t]
-        result = dict(outcome._asdict(), docked=outcome.docked, real_time_factor=rtf, summary=line,
+        result = dict(outcome._asdict(), charged=outcome.charged, docked=outcome.docked,
+                      dock_id=self.dock.id, phase=self._at(self.phases, t),
+                      pad_offset=math.hypot(outcome.pad_along, outcome.pad_across),
+                      real_time_factor=rtf, summary=line,
                       frames=len(frames), frames_missed=frames.count(False),
                       wall_timeouts=sum(waits.values()), wall_timeouts_by_node=waits)
         rospy.loginfo("dock_monitor: %s", line)

@@ -19,12 +19,13 @@ import pybullet as p
 
 from autocharge import geometry, kinematics, tag_image
 from autocharge.config import ConfigError, check
+from autocharge.docks import Dock, load_docks
 from autocharge.sim import raster
 from autocharge.sim.tag_mesh import write_tag_mesh
 
-STATION_X = -0.04   # [m] world x of the station's front face (and of its `station` frame)
-STATION_YAW = math.pi  # [rad] station x axis = the tag's outward normal = world -x
 TAG_LINK = "tag"    # link of station.urdf whose mesh is the tag picture
+PAD_RGBA = (0.15, 0.45, 0.25, 1.0)  # the charging pads' colour
+PAD_THICKNESS = 0.001               # [m] drawn on the floor, no collision
 GRAVITY = 9.81      # [m/s^2]
 FLOOR_FRICTION = 1.0
 WHEEL_FRICTION = 1.0  # rubber on floor; the caster gets 0 (it must not drag)
@@ -41,7 +42,8 @@ RENDERERS = ("fast", "pybullet")
 class WorldConfig:
     """Parameters of the simulated world; names and meaning as Gazebo's plugins."""
     robot_urdf: str = ""                # path of urdf/robot.urdf
-    station_urdf: str = ""              # path of urdf/station.urdf
+    station_urdf: str = ""              # path of urdf/station.urdf (drawn once per dock)
+    docks_file: str = ""                # dock database (config/docks.yaml); "" = one default dock
     gui: bool = False                   # pybullet's own window instead of p.DIRECT
     physics_rate: float = 240.0         # [Hz] fixed physics steps per simulated second
     start_x: float = -2.5               # [m] start of base_link in world
@@ -61,9 +63,6 @@ class WorldConfig:
     camera_renderer: str = "fast"       # "fast" (autocharge.sim.raster) or "pybullet" (TinyRenderer)
     camera_supersampling: int = 1       # [-] fast renderer: canvas size factor (1, 2, 4, 8)
     camera_blur_sigma: float = 0.0      # [px] gaussian lens blur, 0 = sharp
-    tag_size: float = tag_image.DEFAULT_SIZE       # [m] edge of the tag's black square
-    tag_id: int = tag_image.DEFAULT_ID              # marker id on the station
-    tag_dictionary: str = tag_image.DEFAULT_DICTIONARY
     seed: int = 0                       # seed of the pixel-noise generator
 
     def __post_init__(self):
@@ -75,7 +74,7 @@ class WorldConfig:
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError("parameter %s=%r is not true/false" % (name, getattr(self, name)))
         self.physics_rate = check("physics_rate", self.physics_rate, 10.0, 10000.0)
-        self.start_x = check("start_x", self.start_x, -20.0, STATION_X - 0.1)
+        self.start_x = check("start_x", self.start_x, -20.0, 20.0)
         self.start_y = check("start_y", self.start_y, -20.0, 20.0)
         self.start_yaw = geometry.wrap_angle(check("start_yaw", self.start_yaw))
         self.wheel_separation = check("wheel_separation", self.wheel_separation, 0.0, 2.0,
@@ -101,12 +100,8 @@ class WorldConfig:
             raise ConfigError("parameter camera_supersampling=%r must be 1, 2, 4 or 8"
                               % (self.camera_supersampling,))
         self.camera_blur_sigma = check("camera_blur_sigma", self.camera_blur_sigma, 0.0, 20.0)
-        self.tag_size = check("tag_size", self.tag_size, 0.01, 0.25)
-        self.tag_id = _integer("tag_id", self.tag_id, 0, 100000)
-        try:
-            tag_image.tag_bitmap(str(self.tag_dictionary), self.tag_id, cell_px=1)
-        except ValueError as e:
-            raise ConfigError("parameter tag_dictionary/tag_id: %s" % (e,))
+        if self.docks_file and not os.path.isfile(self.docks_file):
+            raise ConfigError("parameter docks_file=%r is not a file" % (self.docks_file,))
         self.seed = _integer("seed", self.seed, 0, 2 ** 32 - 1)
 
 
@@ -202,10 +197,21 @@ class World:
         self.floor = p.createMultiBody(0, floor_col, floor_vis, physicsClientId=c)
         p.changeDynamics(self.floor, -1, lateralFriction=FLOOR_FRICTION, physicsClientId=c)
 
-        station_urdf = self._station_with_tag(mesh_dir)
-        self.station = p.loadURDF(station_urdf, basePosition=[STATION_X, 0, 0],
-                                  baseOrientation=geometry.quaternion_from_yaw(STATION_YAW),
-                                  useFixedBase=True, physicsClientId=c)
+        self.docks = load_docks(cfg.docks_file) if cfg.docks_file else {"station": Dock()}
+        self._pictures = {}
+        self.stations = {}  # dock id -> pybullet body of its station
+        for dock in self.docks.values():
+            self.stations[dock.id] = p.loadURDF(
+                self._station_with_tag(mesh_dir, dock), basePosition=[dock.x, dock.y, 0],
+                baseOrientation=geometry.quaternion_from_yaw(dock.yaw), useFixedBase=True,
+                physicsClientId=c)
+            pad = p.createVisualShape(p.GEOM_BOX, halfExtents=[dock.pad_radius, dock.pad_radius,
+                                                               PAD_THICKNESS / 2],
+                                      rgbaColor=list(PAD_RGBA), physicsClientId=c)
+            px, py = dock.pad_in_world()
+            p.createMultiBody(0, -1, pad, basePosition=[px, py, PAD_THICKNESS / 2],
+                              baseOrientation=geometry.quaternion_from_yaw(dock.yaw),
+                              physicsClientId=c)
         # base_link at axle height: the wheels (and the caster) just touch the floor
         self.robot = p.loadURDF(cfg.robot_urdf, basePosition=[cfg.start_x, cfg.start_y,
                                                               self.radius],
@@ -219,7 +225,7 @@ class World:
             self._joints[info[1].decode()] = j
             self._links[info[12].decode()] = j
         for name in ("left_wheel_joint", "right_wheel_joint", "caster_joint",
-                     "camera_optical_joint"):
+                     "camera_optical_joint", "charging_joint"):
             if name not in self._joints:
                 raise ConfigError("robot URDF %s has no joint %s" % (cfg.robot_urdf, name))
         self.wheel_joints = (self._joints["left_wheel_joint"], self._joints["right_wheel_joint"])
@@ -248,12 +254,12 @@ class World:
         self.odometry = WheelOdometry(cfg.wheel_separation, self.radius)
         self.odometry.update(*self.wheel_states()[0])
 
-    def _station_with_tag(self, mesh_dir):
-        """station.urdf with its tag link drawn from a freshly written mesh of the configured
+    def _station_with_tag(self, mesh_dir, dock):
+        """station.urdf with its tag link drawn from a freshly written mesh of the dock's
         dictionary, id and size (absolute path: pybullet cannot resolve package://)."""
         cfg = self.cfg
-        obj = write_tag_mesh(mesh_dir, cfg.tag_dictionary, cfg.tag_id, cfg.tag_size)
-        self._pictures = {obj: (cfg.tag_dictionary, cfg.tag_id, cfg.tag_size)}
+        obj = write_tag_mesh(mesh_dir, dock.tag_dictionary, dock.tag_id, dock.tag_size)
+        self._pictures[obj] = (dock.tag_dictionary, dock.tag_id, dock.tag_size)
         tree = ET.parse(cfg.station_urdf)
         found = False
         for link in tree.getroot().iter("link"):
@@ -264,7 +270,7 @@ class World:
         if not found:
             raise ConfigError("station URDF %s has no mesh in link %r"
                               % (cfg.station_urdf, TAG_LINK))
-        out = os.path.join(mesh_dir, "station.urdf")
+        out = os.path.join(mesh_dir, "station_%s.urdf" % dock.id)
         tree.write(out)
         return out
 
@@ -348,19 +354,25 @@ class World:
         """T_world_optical (4x4) of camera_link_optical (z forward, x right, y down)."""
         return self.link_pose("camera_link_optical")
 
-    def tag_pose(self):
-        """T_world_tag (4x4): tag centre, z out of the face, x right, y up."""
-        idx = [i for i in range(p.getNumJoints(self.station, physicsClientId=self._client))
-               if p.getJointInfo(self.station, i, physicsClientId=self._client)[12].decode()
+    def tag_pose(self, dock_id=None):
+        """T_world_tag (4x4) of a dock's tag (default: the first dock): tag centre, z out of the
+        face, x right, y up."""
+        station = self.stations[dock_id or next(iter(self.docks))]
+        idx = [i for i in range(p.getNumJoints(station, physicsClientId=self._client))
+               if p.getJointInfo(station, i, physicsClientId=self._client)[12].decode()
                == TAG_LINK][0]
-        s = p.getLinkState(self.station, idx, computeForwardKinematics=True,
+        s = p.getLinkState(station, idx, computeForwardKinematics=True,
                            physicsClientId=self._client)
         return geometry.transform(s[4], s[5])
 
+    def receiver_pose(self):
+        """T_world_receiver (4x4) of the robot's charging_link."""
+        return self.link_pose("charging_link")
+
     def in_contact(self):
-        """True when any robot link touches the station or the wall (after the last step)."""
-        return len(p.getContactPoints(bodyA=self.robot, bodyB=self.station,
-                                      physicsClientId=self._client)) > 0
+        """True when any robot link touches a station or its wall (after the last step)."""
+        return any(p.getContactPoints(bodyA=self.robot, bodyB=b, physicsClientId=self._client)
+                   for b in self.stations.values())
 
     def urdf_wheel_geometry(self):
         """(separation [m], diameter [m]) of the wheels as the robot URDF builds them, to check
