@@ -15,12 +15,17 @@ pace: 1.0
 lockstep: false
 # [s] wall clock: a lockstep wait gives up after this and sim time goes on. Default 1.0.
 lockstep_timeout: 1.0
+# [frames] with lockstep, the pipeline's answer to a camera frame acts this many frames later:
+# 0 = at once (the world waits for it), 1 = at the next frame (the world runs on meanwhile, as
+# a camera pipeline's latency: the simulation and the pipeline share both cores). Default 1.
+lockstep_latency: 1
 # [s] wall clock: with lockstep the world stays frozen in its start state, its first frame sent
 # again every lockstep_timeout, until the pipeline answers it (so every run starts alike);
 # after this long it starts anyway. Default 120.
 startup_timeout: 120.0
-# [Hz] sim time: odom, tf, joint_states and ground truth (also at every frame's stamp). Default 50.
-update_rate: 50.0
+# [Hz] sim time: odom, tf, joint_states and ground truth (also at every frame's stamp); each
+# publish costs the lockstep loop about 1 ms. Default 20.
+update_rate: 20.0
 
 # --- start pose of base_link in world (the station's tag is at x = -0.04, facing -x) ---
 # [m] Default -2.5.

@@ -57,7 +57,7 @@ LOCKSTEP_START = 1.0       # [s] sim time a lockstep run starts at, whatever the
 @dataclasses.dataclass
 class BridgeConfig(WorldConfig):
     """World parameters plus the ROS side: rates, frames, pacing and lockstep."""
-    update_rate: float = 50.0           # [Hz] odom, tf, joint_states, ground truth
+    update_rate: float = 20.0           # [Hz] odom, tf, joint_states, ground truth
     camera_rate: float = 10.0           # [Hz] camera frames (sim time)
     odometry_source: str = "world"      # "world" (true pose) or "encoder" (wheel integration)
     odometry_frame: str = "odom"
@@ -78,6 +78,10 @@ class BridgeConfig(WorldConfig):
     pace: float = 1.0                   # [-] target real-time factor, 0 = as fast as possible
     lockstep: bool = False              # wait for a cmd_vel after each camera frame
     lockstep_timeout: float = 1.0       # [s] wall clock: give up waiting and go on
+    lockstep_latency: int = 1           # [frames] the answer to a frame acts this many frames
+    #                                     later: 0 = at once (the world waits), 1 = at the next
+    #                                     frame (the world runs on meanwhile: a camera
+    #                                     pipeline's latency, and both cores busy)
     startup_timeout: float = 120.0      # [s] wall clock: lockstep holds t = 0 until answered
 
     def __post_init__(self):
@@ -103,6 +107,9 @@ class BridgeConfig(WorldConfig):
         self.lockstep_timeout = check("lockstep_timeout", self.lockstep_timeout, 0.0, 60.0,
                                       low_open=True)
         self.startup_timeout = check("startup_timeout", self.startup_timeout, 0.0)
+        if self.lockstep_latency not in (0, 1) or isinstance(self.lockstep_latency, bool):
+            raise ConfigError("parameter lockstep_latency=%r must be 0 or 1"
+                              % (self.lockstep_latency,))
 
     def charging_config(self):
         return charging.ChargingConfig(self.charge_tolerance, self.charge_heading_tolerance,
@@ -173,7 +180,8 @@ class BridgeNode:
         self.timeouts = WallTimeouts()
         self.stages = StageTimer()          # wall time per camera frame, by stage
         rospy.on_shutdown(self._on_shutdown)
-        self.cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1)
+        # tcp_nodelay: small messages on the lockstep path must not wait for Nagle's algorithm
+        self.cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1, tcp_nodelay=True)
         rospy.loginfo("pybullet_bridge: world ready, robot at (%.3f m, %.3f m, %.3f rad), camera "
                       "%dx%d at %.1f Hz, odometry from %s, lockstep %s, pace %g",
                       cfg.start_x, cfg.start_y, cfg.start_yaw, cfg.camera_width, cfg.camera_height,
@@ -207,6 +215,7 @@ class BridgeNode:
                 next_camera, next_update = t0 + 1.0 / cfg.camera_rate, t0 + 1.0 / cfg.update_rate
                 next_battery = t0
             stages = self.stages
+            outstanding = None  # [s] stamp of a frame whose answer is still to act
             while not (self._stopping or rospy.is_shutdown()):
                 t = world.time + self._offset
                 frame, update = t >= next_camera - half, t >= next_update - half
@@ -218,9 +227,18 @@ class BridgeNode:
                 if frame:
                     stages.cycle()
                     next_camera += 1.0 / cfg.camera_rate
+                    if outstanding is not None:  # latency 1: the last frame's answer acts now
+                        self._wait_answer(outstanding)
+                        outstanding = None
+                        self._apply_pending(t)
                     stages.start("state")
                     self._publish_state(t)
-                    self._publish_frame(t)  # with lockstep: returns once answered
+                    seen = self._publish_frame(t)
+                    if seen and cfg.lockstep:
+                        if cfg.lockstep_latency:
+                            outstanding = t
+                        else:
+                            self._wait_answer(t)
                 if update:
                     next_update += 1.0 / cfg.update_rate
                     stages.start("state")
@@ -228,13 +246,8 @@ class BridgeNode:
                 if t >= next_battery - half:
                     next_battery += 1.0 / cfg.battery_rate
                     self._publish_battery(t)
-                with self._lock:
-                    pending, self._pending = self._pending, None
-                if pending is not None:
-                    world.set_command(*pending)
-                    if self._first_cmd:
-                        rospy.loginfo("pybullet_bridge: first cmd_vel at t=%.3f s", t)
-                        self._first_cmd = False
+                if not (cfg.lockstep and cfg.lockstep_latency):
+                    self._apply_pending(t)
                 stages.start("physics")
                 world.step()
                 stages.stop()
@@ -269,7 +282,7 @@ class BridgeNode:
             t = LOCKSTEP_START * waited / (waited + 1.0)
             self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
             self._publish_state(t, truth=False)
-            answered = self._publish_frame(t, warn=False)
+            answered = self._publish_frame(t) and self._wait_answer(t, warn=False)
             if answered or waited > self.cfg.startup_timeout:
                 if answered:
                     rospy.loginfo("pybullet_bridge: the pipeline answered the first frame after "
@@ -278,12 +291,25 @@ class BridgeNode:
                     rospy.logwarn("pybullet_bridge: no answer to the first frame within %.0f s: "
                                   "sim time starts anyway" % self.cfg.startup_timeout)
                 self._offset = LOCKSTEP_START - self.world.time
+                self._apply_pending(LOCKSTEP_START)
                 return LOCKSTEP_START
             if self.image_pub.get_num_connections() == 0:
                 time.sleep(self.cfg.lockstep_timeout)
         return self.world.time
 
-    def _publish_frame(self, t, warn=True):
+    def _apply_pending(self, t):
+        """Give the world the last cmd_vel received, if any."""
+        with self._lock:
+            pending, self._pending = self._pending, None
+        if pending is not None:
+            self.world.set_command(*pending)
+            if self._first_cmd:
+                rospy.loginfo("pybullet_bridge: first cmd_vel at t=%.3f s", t)
+                self._first_cmd = False
+
+    def _publish_frame(self, t):
+        """Render and publish the frame at sim time t [s]; True when someone subscribes (so an
+        answer will come)."""
         stamp = sec_to_stamp(t)
         self.stages.start("render")
         rgb = self.world.render()
@@ -293,10 +319,13 @@ class BridgeNode:
         self._answered.clear()  # only a cmd_vel from now on answers this frame
         self.info_pub.publish(self.camera_info)  # first: a detector has it when the image comes
         self.image_pub.publish(image)
+        self.stages.stop()
         # nobody sees the frame (the pipeline is not up yet): nobody can answer it
-        waiting = self.cfg.lockstep and self.image_pub.get_num_connections() > 0
-        if not waiting:
-            return False
+        return self.image_pub.get_num_connections() > 0
+
+    def _wait_answer(self, t, warn=True):
+        """Lockstep: wait (wall clock, at most lockstep_timeout) for the cmd_vel answering the
+        frame at sim time t [s]. An expired wait is counted. True when answered."""
         self.stages.start("answer_wait")
         answered = self._answered.wait(self.cfg.lockstep_timeout)
         self.stages.stop()

@@ -115,13 +115,14 @@ class DetectorNode:
         self.timeouts = WallTimeouts()
         self.cov_pubs = {}         # id -> publisher of ar_marker_<id>/pose
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer, tcp_nodelay=True)
         self.tf_pub = tf2_ros.TransformBroadcaster()
         self.pub = rospy.Publisher("ar_pose_marker", AlvarMarkers, queue_size=5)
         self.viz_pub = rospy.Publisher("visualization_marker", Marker, queue_size=5)
-        rospy.Subscriber("camera_info", CameraInfo, self.on_info, queue_size=1)
+        rospy.Subscriber("camera_info", CameraInfo, self.on_info, queue_size=1, tcp_nodelay=True)
         # large buff_size: with queue_size=1 rospy otherwise keeps serving old, queued images
-        rospy.Subscriber("camera_image", Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber("camera_image", Image, self.on_image, queue_size=1, buff_size=2 ** 24,
+                         tcp_nodelay=True)
 
     def on_info(self, info):
         try:

@@ -37,11 +37,12 @@ class DistanceAngleNode:
         self.cfg = params.load(NodeConfig)
         self.extractor = DistanceAngleExtractor(params.load(ExtractionConfig))
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer, tcp_nodelay=True)
         self.pub = rospy.Publisher("distance_angle", DistanceAngle, queue_size=10)
         self.seen = False
         self.timeouts = WallTimeouts()
-        self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5)
+        self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5,
+                                    tcp_nodelay=True)
 
     def lookup(self, target, source, stamp):
         """tf at ``stamp``, waiting up to tf_timeout of wall clock."""
