@@ -41,7 +41,7 @@ help:
 	@echo "make test   set up, then run every test (unit, simulation, rostest)"
 	@echo "make setup  only the set-up: apt packages, venv, catkin workspace"
 	@echo "make -s env set up, then print the file to source for a shell with ROS and the venv"
-	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=50; results in out/bench/)"
+	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=200; results in out/bench/)"
 	@echo "make firmware  build the Arduino UNO firmware and its simavr bench"
 	@echo "make upload PORT=/dev/ttyUSB0  flash the firmware with avrdude"
 	@echo "make rviz   install rviz (large; not needed for demo or test)"
