@@ -69,9 +69,12 @@ $(STAMP)/venv: requirements.txt $(STAMP)/apt
 	$(VENV)/bin/pip install --disable-pip-version-check -q -r requirements.txt
 	@touch $@
 
-ws: $(WS)/devel/setup.bash
-$(WS)/devel/setup.bash: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(STAMP)/venv
+# The stamp is written only after a successful build: a failed one leaves devel/setup.bash
+# behind, which must not make the next run skip the build.
+ws: $(STAMP)/ws
+$(STAMP)/ws: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg action/*.action) $(STAMP)/venv
 	@mkdir -p $(WS)/src
+	@rm -f $@
 	@ln -sfn $(ROOT) $(WS)/src/autocharge
 	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(VENV)/bin/python -DCATKIN_ENABLE_TESTING=OFF > $(WS)/catkin_make.log 2>&1 \
 	  || { tail -40 $(WS)/catkin_make.log; exit 1; }

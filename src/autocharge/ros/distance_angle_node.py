@@ -34,8 +34,8 @@ class NodeConfig:
 
 class DistanceAngleNode:
     def __init__(self):
-        self.cfg = params.load(NodeConfig)
-        self.extractor = DistanceAngleExtractor(params.load(ExtractionConfig))
+        self.cfg = params.load(NodeConfig, ExtractionConfig)
+        self.extractor = DistanceAngleExtractor(params.load(ExtractionConfig, NodeConfig))
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer, tcp_nodelay=True)
         self.pub = rospy.Publisher("distance_angle", DistanceAngle, queue_size=10)

@@ -58,7 +58,7 @@ class MonitorConfig:
 
 class DockMonitorNode:
     def __init__(self):
-        self.cfg = params.load(MonitorConfig)
+        self.cfg = params.load(MonitorConfig, EvaluationConfig)
         docks = load_docks(self.cfg.docks_file) if self.cfg.docks_file else None
         self.dock = (docks or {}).get(self.cfg.dock_id) if docks else Dock(id=self.cfg.dock_id)
         if self.dock is None:
@@ -66,7 +66,8 @@ class DockMonitorNode:
                                                                        self.cfg.docks_file))
         # one docking distance: the dock database's
         self.evaluator = DockEvaluator(EvaluationConfig(**dict(
-            dataclasses.asdict(params.load(EvaluationConfig)), distance_min=self.dock.distance_min)))
+            dataclasses.asdict(params.load(EvaluationConfig, MonitorConfig)),
+            distance_min=self.dock.distance_min)))
         self.marker_id = self.dock.tag_id
         self.t_station_world = geometry.invert(self.dock.T_world_station())
         self.tf_buffer = tf2_ros.Buffer()

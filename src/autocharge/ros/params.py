@@ -1,25 +1,57 @@
 """Private parameters (``~name``) into a core dataclass: read once, validated, logged once."""
 import dataclasses
+import difflib
 
 import rospy
 
 from autocharge.config import ConfigError, describe
 
+_warned = set()  # unknown parameter names already reported
 
-def load(cls, node_name=None):
-    """Read every field of dataclass ``cls`` from ``~<field>`` (falling back to the dataclass
-    default), build and validate it, log it once at INFO and return it.
 
-    A bad value is fatal with a message naming the parameter: the node must not start with it.
+def load(cls, *others, node_name=None, namespace="~"):
+    """Read every field of dataclass ``cls`` from ``<namespace><field>`` (falling back to the
+    dataclass default), build and validate it, log it once at INFO and return it.
+
+    ``others``: the other dataclasses the node reads from the same namespace; a parameter there
+    that none of them has (a misspelt key that would silently fall back to a default) is warned
+    of once, with the nearest valid name. A bad value is fatal with a message naming the
+    parameter: the node must not start with it.
     """
+    name = node_name or rospy.get_name()
     values = {}
     for f in dataclasses.fields(cls):
-        if rospy.has_param("~" + f.name):
-            values[f.name] = rospy.get_param("~" + f.name)
+        if rospy.has_param(namespace + f.name):
+            values[f.name] = rospy.get_param(namespace + f.name)
+    warn_unknown((cls,) + others, namespace, name)
     try:
         cfg = cls(**values)
     except (ConfigError, TypeError, ValueError) as e:
-        rospy.logfatal("%s: bad parameter: %s", node_name or rospy.get_name(), e)
+        rospy.logfatal("%s: bad parameter: %s", name, e)
         raise
-    rospy.loginfo("%s parameters: %s", node_name or rospy.get_name(), describe(cfg))
+    rospy.loginfo("%s parameters: %s", name, describe(cfg))
     return cfg
+
+
+def unknown_names(given, classes):
+    """[(name, nearest valid name or None)] of the ``given`` parameter names (first path
+    component: a sub-namespace counts as one name) that no field of ``classes`` has."""
+    valid = {f.name for c in classes for f in dataclasses.fields(c)}
+    out = []
+    for n in sorted({g.split("/")[0] for g in given}):
+        if n not in valid:
+            close = difflib.get_close_matches(n, valid, n=1, cutoff=0.6)
+            out.append((n, close[0] if close else None))
+    return out
+
+
+def warn_unknown(classes, namespace="~", node_name=None):
+    """Warn (once each) of the parameters under ``namespace`` that no field of ``classes`` has."""
+    prefix = rospy.resolve_name(namespace).rstrip("/") + "/"
+    given = [p[len(prefix):] for p in rospy.get_param_names() if p.startswith(prefix)]
+    for n, close in unknown_names(given, classes):
+        if (prefix, n) in _warned:
+            continue
+        _warned.add((prefix, n))
+        rospy.logwarn("%s: unknown parameter %s%s is ignored%s", node_name or rospy.get_name(),
+                      prefix, n, " (did you mean %s?)" % close if close else "")
