@@ -177,6 +177,10 @@ class DetectorNode:
             rospy.loginfo("tag_detector: processing %dx%d %s images in frame %s, poses in %s",
                           msg.width, msg.height, msg.encoding, frame,
                           self.cfg.output_frame or frame)
+            if not self.cfg.odom_frame and (self.cfg.output_frame or frame) == frame:
+                # no transform is ever needed: stop listening to tf (each /tf message cost
+                # this node time on the simulation's lockstep path)
+                self.tf_listener.unregister()
         self.last_stamp = t
         self.publish(msg.header.stamp, frame, detections)
 
