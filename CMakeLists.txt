@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.0.2)
 project(autocharge)
 
 find_package(catkin REQUIRED COMPONENTS
-  message_generation std_msgs geometry_msgs)
+  message_generation std_msgs geometry_msgs actionlib_msgs)
 
 catkin_python_setup()
 
@@ -12,9 +12,13 @@ add_message_files(FILES
   AlvarMarkers.msg
   DockingState.msg
 )
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+add_action_files(FILES
+  Dock.action
+  Undock.action
+)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs actionlib_msgs)
 
 catkin_install_python(PROGRAMS
   scripts/benchmark
@@ -32,5 +36,5 @@ catkin_install_python(PROGRAMS
   scripts/tag_detector
   scripts/teleop_keyboard
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY config launch msg rviz urdf
+install(DIRECTORY action config launch msg rviz urdf
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -26,7 +26,8 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   python3-nav-msgs ros-sensor-msgs python3-sensor-msgs ros-visualization-msgs \
   python3-visualization-msgs ros-diagnostic-msgs python3-diagnostic-msgs ros-tf2-msgs \
   python3-tf2-msgs python3-rosgraph-msgs ros-rosgraph-msgs liburdfdom-tools \
-  libstd-msgs-dev libgeometry-msgs-dev python3-venv g++ cmake make \
+  libstd-msgs-dev libgeometry-msgs-dev python3-actionlib python3-actionlib-msgs \
+  ros-actionlib-msgs libactionlib-msgs-dev python3-venv g++ cmake make \
   gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
 
 # apt-get needs root: other users go through sudo.
@@ -70,7 +71,7 @@ $(STAMP)/venv: requirements.txt $(STAMP)/apt
 	@touch $@
 
 ws: $(WS)/devel/setup.bash
-$(WS)/devel/setup.bash: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(STAMP)/venv
+$(WS)/devel/setup.bash: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(wildcard action/*.action) $(STAMP)/venv
 	@mkdir -p $(WS)/src
 	@ln -sfn $(ROOT) $(WS)/src/autocharge
 	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(VENV)/bin/python -DCATKIN_ENABLE_TESTING=OFF > $(WS)/catkin_make.log 2>&1 \
