@@ -1,16 +1,14 @@
 # docking node, `controller: smooth` (autocharge.smooth_docking; docs/docking_controller.md):
 # the smooth control law of Park and Kuipers 2011 to the docking pose, a staging pose on the
 # tag's perpendicular line, the station pose filtered in odom, retries and typed failures.
-# Keys are the fields of SmoothDockingConfig. distance_min is not here: it is the one docking
-# distance, read from config/docking.yaml. Values tuned in the kinematic loop
+# Keys are the fields of SmoothDockingConfig, loaded under the docking node's smooth/ namespace.
+# The station's geometry is not here: distance_min, staging_distance and tag_half_width come
+# from the goal's dock in the dock database (config/docks.yaml). Values tuned in the kinematic loop
 # (tools/tune_docking.py) for a 0.15 m tag, 60 deg camera, starts 0.6-3.5 m.
 
 # --- geometry ---
 # [m] camera_link ahead of base_link (urdf/robot.urdf). Default 0.04.
 camera_x: 0.04
-# [m] staging pose: the camera this far from the tag on its perpendicular line, facing it;
-# approaches that are predicted to fail start from there. Default 1.0.
-staging_distance: 1.0
 
 # --- smooth control law (names as Nav2's graceful controller) ---
 # [-] k_phi (k1): convergence of the target heading onto the line of sight. Default 3.0.
@@ -51,8 +49,6 @@ align_gain: 2.0
 horizontal_fov: 1.0472
 # [rad] the tag picture's edge stays this far inside the image. Default 0.07.
 fov_margin: 0.07
-# [m] half the tag picture's edge (0.15 m black square plus its white margin). Default 0.09375.
-tag_half_width: 0.09375
 # [s] look-ahead of the field-of-view constraint on the angular speed. Default 0.3.
 fov_horizon: 0.3
 

@@ -7,10 +7,12 @@ import pytest
 import yaml
 
 from autocharge.config import ConfigError
+from autocharge.docks import load_docks
 from autocharge.extraction import DistanceAngle
 from autocharge.geometry import Pose2D, compose
 from autocharge.pose_filter import base_in_station
 from autocharge import smooth_docking as sd
+from autocharge.tag_image import physical_size
 
 TOL = 1e-6  # [-] hand arithmetic to six digits
 
@@ -250,7 +252,10 @@ def test_yaml_defaults_match_the_config():
     values = yaml.safe_load((config / "docking_smooth.yaml").read_text())
     docking = yaml.safe_load((config / "docking.yaml").read_text())
     assert docking["controller"] in ("thesis", "smooth")
-    values["distance_min"] = docking["distance_min"]  # the one docking distance
+    # the station's geometry comes from the dock database (the one docking distance)
+    station = load_docks(config / "docks.yaml")["station"]
+    values.update(distance_min=station.distance_min, staging_distance=station.staging_distance,
+                  tag_half_width=physical_size(station.tag_size, station.tag_dictionary) / 2)
     default = sd.SmoothDockingConfig()
     assert sorted(values) == sorted(vars(default))  # every parameter documented, no stray key
     for key, value in values.items():

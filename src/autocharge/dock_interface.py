@@ -1,0 +1,113 @@
+"""The dock interface: what a docking needs to know of one kind of charging station, in the
+spirit of opennav_docking's ChargingDock (getStagingPose, getRefinedPose, isDocked, isCharging).
+The docking and undocking controllers see a station only through this interface, so another
+station type or sensor is a new class with the same methods, not an edit of a controller.
+
+``CameraTagDock`` is the station of this package: found by its tag in the camera image (the
+thesis's 4.2.1 measurement of distance, angle and orientation), charging read from the robot's
+battery state (sensor_msgs/BatteryState in ROS, the same topic in simulation and on the robot).
+
+Frames: the dock's station frame of ``autocharge.docks`` (floor below the tag centre, x along the
+tag's outward normal, z up); robot poses are base_link's Pose2D in that frame, odometry poses
+base_link's Pose2D in odom. Time ``t`` [s] is on the clock of the camera stamps.
+"""
+import dataclasses
+import math
+from typing import NamedTuple, Optional
+
+import numpy as np
+
+from autocharge import tag_image
+from autocharge.config import check
+from autocharge.extraction import DistanceAngleExtractor, ExtractionConfig, InvalidPose
+from autocharge.geometry import Pose2D, compose
+from autocharge.smooth_docking import TagMeasurement
+
+
+class ChargingSignal:
+    """The charger's state from the battery state: ``update(t, charging)`` per message,
+    ``state(t)`` -> True / False, or None while no message ever came (no charging signal on
+    this robot: a docking then ends docked, unconfirmed)."""
+
+    def __init__(self, timeout=3.0):
+        self.timeout = check("battery_timeout", timeout, 0.0, low_open=True)  # [s]
+        self.time = None       # [s] when the last message came
+        self.charging = False  # its state
+
+    def update(self, t, charging):
+        self.time, self.charging = t, bool(charging)
+
+    def state(self, t):
+        """True while charging; False when not, or when the last message is older than
+        ``timeout`` [s] (a lost signal confirms nothing); None without any message."""
+        if self.time is None:
+            return None
+        return self.charging and t - self.time <= self.timeout
+
+
+class TagObservation(NamedTuple):
+    t_cam_tag: np.ndarray  # 4x4 pose of the tag in the camera's body frame (camera_link) [m]
+    ambiguous: bool        # the detector could not tell the rotation from its mirror image
+
+
+class CameraTagDock:
+    """A charging station with a tag on its face. ``dock`` is its autocharge.docks.Dock entry,
+    ``extraction`` the thesis 4.2.1 measurement's parameters, ``charging`` a ChargingSignal
+    (None: no charging signal), ``camera_x`` [m] the camera ahead of base_link,
+    ``docked_threshold`` [m] how near the docking point counts as docked."""
+
+    def __init__(self, dock, extraction=None, charging=None, camera_x=0.04, docked_threshold=0.05):
+        self.dock = dock
+        self.extractor = DistanceAngleExtractor(extraction or ExtractionConfig())
+        self.charging = charging
+        self.camera_x = check("camera_x", camera_x)  # [m]
+        self.docked_threshold = check("docked_threshold", docked_threshold, 0.0, low_open=True)
+
+    @property
+    def id(self):
+        return self.dock.id
+
+    @property
+    def tag_id(self):
+        return self.dock.tag_id
+
+    def controller_config(self, base):
+        """The smooth controller's config (SmoothDockingConfig) ``base`` with this dock's
+        geometry: docking and staging distance, half the tag picture's edge [m]."""
+        half = tag_image.physical_size(self.dock.tag_size, self.dock.tag_dictionary) / 2
+        return dataclasses.replace(base, distance_min=self.dock.distance_min,
+                                   staging_distance=self.dock.staging_distance,
+                                   camera_x=self.camera_x, tag_half_width=half)
+
+    def docking_pose(self):
+        """Pose2D of base_link docked: the camera distance_min in front of the tag, facing it."""
+        return Pose2D(self.dock.distance_min + self.camera_x, 0.0, math.pi)
+
+    def staging_pose(self):
+        """Pose2D of base_link at the staging pose (camera staging_distance on the line)."""
+        return Pose2D(self.dock.staging_distance + self.camera_x, 0.0, math.pi)
+
+    def refined_pose(self, t, tags, odom_pose):
+        """The station measured in one camera frame: a TagMeasurement (thesis 4.2.1 distance,
+        angle, orientation, with base_link's odom pose at the frame's stamp ``t`` [s]), or None
+        when the frame lacks this dock's tag or its pose is unusable. ``tags``: dict tag id ->
+        TagObservation; ``odom_pose``: Pose2D at ``t`` (its yaw is the thesis's Phi_robot)."""
+        seen = tags.get(self.dock.tag_id)
+        if seen is None or (seen.ambiguous and self.extractor.config.orientation_source == "tag"):
+            return None  # an ambiguous rotation is unusable where the orientation comes from it
+        try:
+            da = self.extractor.update(seen.t_cam_tag, odom_pose.yaw)
+        except InvalidPose:
+            return None
+        return TagMeasurement(t, da, Pose2D(*odom_pose))
+
+    def is_docked(self, robot):
+        """True when base_link's Pose2D ``robot`` (station frame) puts the camera within
+        docked_threshold [m] of the docking point."""
+        camera = compose(robot, Pose2D(self.camera_x, 0.0, 0.0))
+        return math.hypot(camera.x - self.dock.distance_min, camera.y) <= self.docked_threshold
+
+    def is_charging(self, t):
+        """The charger's state at ``t`` [s]: True / False, None without a charging signal."""
+        return None if self.charging is None else self.charging.state(t)
+

@@ -1,0 +1,250 @@
+"""Docking and undocking goals run one control cycle per camera frame.
+
+``DockingTasks`` turns a goal (a dock id from the dock database, a time limit) into a ``Task``:
+the goal's dock (a ``CameraTagDock``, the dock interface) and a controller with the interface
+``update(t, measurement, odom_pose, charging) -> autocharge.smooth_docking.Command``: the smooth
+controller (``autocharge.smooth_docking``), the thesis's (``autocharge.thesis_docking``) or the
+undocking (``autocharge.undocking``). Geometry comes from the dock database: the docking and
+staging distances, the tag's id and size.
+
+``DockingRunner`` owns the contract the lockstep simulation relies on: exactly one Command per
+camera frame (``frame()``), the active task's, or a stop when no goal is active. A task ends in
+its controller's final state; ``cancel()`` and a new goal end it at once with a stop. When the
+frames stop for ``frame_timeout``, ``watchdog()`` ends it (FailedToDetectDock) with a stop:
+no command is given between frames otherwise, so that each frame has exactly its one answer.
+
+Every way a task ends is an ``Outcome`` with a code: ``none`` on success, else the ``code`` of
+the typed failure (``autocharge.smooth_docking.DockingError`` and its subclasses, plus
+``dock_not_in_db`` and ``cancelled`` here). The ROS layer maps codes to result constants.
+"""
+import dataclasses
+import math
+from typing import NamedTuple, Optional
+
+from autocharge.config import ConfigError, check
+from autocharge.dock_interface import CameraTagDock
+from autocharge.smooth_docking import (CHARGING, DOCKED, FAILED, Command, DockingError,
+                                       FailedToDetectDock, SmoothDockingController)
+from autocharge.thesis_docking import ThesisDocking
+from autocharge import docking as thesis, smooth_docking, undocking
+from autocharge.undocking import UNDOCKED, Undocking
+
+IDLE = "idle"
+CONTROLLERS = ("thesis", "smooth")
+SUCCESS_STATES = (DOCKED, CHARGING, UNDOCKED)
+FINAL_STATES = SUCCESS_STATES + (FAILED,)
+
+# what each controller state means to a client (the action feedback's state names)
+FEEDBACK_STATES = {
+    smooth_docking.SEARCHING: "initial_perception", thesis.WAITING: "initial_perception",
+    undocking.INITIAL_PERCEPTION: "initial_perception",
+    smooth_docking.STAGING: "controlling", smooth_docking.APPROACH: "controlling",
+    thesis.PHASE1: "controlling", thesis.PHASE2: "controlling",
+    thesis.TAG_LOST: "controlling", undocking.UNDOCKING: "controlling",
+    undocking.WAITING_FOR_CHARGE_END: "controlling",
+    smooth_docking.RETRY: "retry",
+    smooth_docking.WAITING_FOR_CHARGE: "wait_for_charge",
+}
+
+
+def feedback_state(state):
+    """The feedback state name of a controller state ("none" for final and unknown ones)."""
+    return FEEDBACK_STATES.get(state, "none")
+
+
+class DockNotInDatabase(DockingError):
+    """The goal names a dock the database does not have."""
+    code = "dock_not_in_db"
+
+
+class Cancelled(DockingError):
+    """The goal was cancelled, or replaced by a new one."""
+    code = "cancelled"
+
+
+class Outcome(NamedTuple):
+    success: bool
+    code: str      # "none" on success, else the DockingError's code
+    retries: int   # [-] approaches begun again
+    message: str
+
+
+def failure(error, retries=0):
+    """The Outcome of a typed failure."""
+    return Outcome(False, error.code, retries, "%s: %s" % (error.code, error))
+
+
+def stop(state, message=""):
+    """A zero-velocity Command in ``state`` without estimates."""
+    nan = math.nan
+    return Command(state, 0.0, 0.0, 0, nan, nan, nan, None, message)
+
+
+class Task:
+    """One goal: ``kind`` "dock" or "undock", its ``dock`` (CameraTagDock) and ``controller``.
+    ``outcome`` is set once it has ended; ``last`` is its last Command."""
+
+    def __init__(self, kind, dock, controller):
+        self.kind, self.dock, self.controller = kind, dock, controller
+        self.start_time = None   # [s] first cycle
+        self.last = None         # type: Optional[Command]
+        self.measurement = None  # the last cycle's TagMeasurement (None: the tag was not in it)
+        self.outcome = None      # type: Optional[Outcome]
+
+    def update(self, t, tags, odom_pose):
+        """One cycle: the dock's measurement from this frame's ``tags`` (dict tag id ->
+        TagObservation; empty for a watchdog cycle), its charging state, the controller."""
+        if self.start_time is None:
+            self.start_time = t
+        self.measurement = self.dock.refined_pose(t, tags, odom_pose)
+        cmd = self.controller.update(t, self.measurement, odom_pose, self.dock.is_charging(t))
+        self.last = cmd
+        if cmd.state in FINAL_STATES:
+            self.finish(Outcome(True, "none", cmd.retries, cmd.message) if cmd.error is None
+                        else failure(cmd.error, cmd.retries))
+        return cmd
+
+    def finish(self, outcome):
+        if self.outcome is None:
+            self.outcome = outcome
+
+    def station_in_odom(self):
+        """The station's Pose2D in odom as this task knows it (None if it does not)."""
+        f = getattr(self.controller, "filter", None)
+        return getattr(self.controller, "station", None) or (f.pose if f is not None else None)
+
+
+class DockingTasks:
+    """Builds Tasks from goals. ``docks``: dict id -> autocharge.docks.Dock; ``controller``:
+    "thesis" or "smooth"; the cores' configs; ``charging``: the ChargingSignal (None: none).
+    Every dock's controller config is built (and so validated) here, once."""
+
+    def __init__(self, docks, controller, smooth, thesis, thesis_task, undocking, extraction,
+                 charging=None):
+        if controller not in CONTROLLERS:
+            raise ConfigError("parameter controller=%r must be one of %s"
+                              % (controller, ", ".join(CONTROLLERS)))
+        self.controller = controller
+        self.thesis, self.thesis_task, self.undocking = thesis, thesis_task, undocking
+        self.docks = {i: CameraTagDock(d, extraction, charging, smooth.camera_x)
+                      for i, d in docks.items()}
+        try:
+            self.smooth = {i: d.controller_config(smooth) for i, d in self.docks.items()}
+        except ConfigError as e:
+            raise ConfigError("dock database against the smooth controller: %s" % e)
+        self.last_docked = None  # (dock id, station Pose2D in odom) of the last docking
+
+    def _dock(self, dock_id):
+        if dock_id not in self.docks:
+            raise DockNotInDatabase("no dock %r in the database (known: %s)"
+                                    % (dock_id, ", ".join(sorted(self.docks))))
+        return self.docks[dock_id]
+
+    def dock(self, dock_id, max_time=0.0):
+        """A docking Task to ``dock_id`` within ``max_time`` [s] (0: the configured limit).
+        Raises DockNotInDatabase."""
+        dock = self._dock(dock_id)
+        limit = check("max_docking_time", max_time, 0.0)
+        if self.controller == "smooth":
+            cfg = self.smooth[dock_id]
+            if limit > 0.0:
+                cfg = dataclasses.replace(cfg, time_limit=limit)
+            return Task("dock", dock, SmoothDockingController(cfg))
+        task_cfg = self.thesis_task
+        if limit > 0.0:
+            task_cfg = dataclasses.replace(task_cfg, time_limit=limit)
+        cfg = dataclasses.replace(self.thesis, distance_min=dock.dock.distance_min)
+        return Task("dock", dock, ThesisDocking(cfg, task_cfg))
+
+    def undock(self, dock_id="", max_time=0.0):
+        """An undocking Task from ``dock_id`` (empty: the dock of the last docking, or the only
+        one) within ``max_time`` [s] (0: the configured limit). Raises DockNotInDatabase."""
+        last_id, station = self.last_docked or (None, None)
+        if not dock_id:
+            dock_id = last_id or (next(iter(self.docks)) if len(self.docks) == 1 else "")
+        dock = self._dock(dock_id)
+        limit = check("max_undocking_time", max_time, 0.0)
+        cfg = (self.undocking if limit == 0.0
+               else dataclasses.replace(self.undocking, undock_time_limit=limit))
+        return Task("undock", dock, Undocking(self.smooth[dock_id], cfg,
+                                              station if dock_id == last_id else None))
+
+    def ended(self, task):
+        """Remember where a successful docking left the station (the undocking's start)."""
+        if task.kind == "dock" and task.outcome is not None and task.outcome.success:
+            self.last_docked = (task.dock.id, task.station_in_odom())
+        elif task.kind == "undock" and task.outcome is not None and task.outcome.success:
+            self.last_docked = None
+
+
+class DockingRunner:
+    """Exactly one Command per camera frame (see the module docstring). ``frame_timeout`` [s]:
+    without a frame for this long, ``watchdog()`` ends the task. ``ended(task)`` is called once
+    for every task that ends."""
+
+    def __init__(self, frame_timeout=2.0, ended=None):
+        self.frame_timeout = check("frame_timeout", frame_timeout, 0.0, low_open=True)
+        self.ended = ended if ended is not None else (lambda task: None)
+        self.task = None              # type: Optional[Task]
+        self.cycled = None            # type: Optional[Task] the task of the last Command given
+        self.last_cycle = None        # [s] time of the last cycle (None: none yet)
+        self.skipped = 0              # [-] frames answered with a stop for want of an odom pose
+
+    def start(self, task, t=None):
+        """Make ``task`` the active one, started at ``t`` [s] (None: the watchdog waits for a
+        first frame). A task still running ends as cancelled: then the stop to publish at once
+        is returned, else None."""
+        cmd = self.cancel("replaced by a new %s goal" % task.kind)
+        self.task, self.last_cycle = task, t
+        return cmd
+
+    def cancel(self, why="cancelled"):
+        """End the active task as cancelled. Returns the stop to publish at once, or None when
+        no task was active."""
+        return self._end(Cancelled(why))
+
+    def _end(self, error):
+        task, self.task, self.cycled = self.task, None, None
+        if task is None:
+            return None
+        retries = task.last.retries if task.last is not None else 0
+        task.finish(failure(error, retries))
+        self.ended(task)
+        return stop(IDLE, "%s: %s" % (error.code, error))
+
+    def frame(self, t, tags, odom_pose):
+        """The Command answering one camera frame at stamp ``t`` [s] with ``tags`` (dict tag
+        id -> TagObservation) and base_link's odom Pose2D at ``t`` (None: unknown, then a stop
+        without a cycle)."""
+        self.cycled = None
+        if self.task is None:
+            return stop(IDLE, "no goal")
+        if odom_pose is None:
+            self.skipped += 1
+            state = self.task.last.state if self.task.last is not None else IDLE
+            return stop(state, "no odometry pose at the frame's stamp")
+        return self._cycle(t, tags, odom_pose)
+
+    def watchdog_due(self, t):
+        """True when a task runs and no frame came for frame_timeout [s] (since its start)."""
+        return (self.task is not None and self.last_cycle is not None
+                and t - self.last_cycle >= self.frame_timeout)
+
+    def watchdog(self, t):
+        """When watchdog_due(t): end the task (FailedToDetectDock) and return the stop to
+        publish; None otherwise."""
+        if not self.watchdog_due(t):
+            return None
+        return self._end(FailedToDetectDock("no camera frame for %.1f s" % (t - self.last_cycle)))
+
+    def _cycle(self, t, tags, odom_pose):
+        task = self.cycled = self.task
+        self.last_cycle = t
+        try:
+            cmd = task.update(t, tags, odom_pose)
+        except ValueError as e:  # non-finite time or pose: stop, keep the task
+            return stop(task.last.state if task.last is not None else IDLE, str(e))
+        if task.outcome is not None:
+            self.task = None
+            self.ended(task)
+        return cmd
