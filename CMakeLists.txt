@@ -23,6 +23,7 @@ catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs actionlib_m
 catkin_install_python(PROGRAMS
   scripts/benchmark
   scripts/distance_angle
+  scripts/dock
   scripts/dock_monitor
   scripts/docking
   scripts/make_tag

@@ -1,8 +1,11 @@
-# docking node: the two-phase algorithm (thesis 3.2, 4.2.2). Names follow the thesis's symbols.
-# Values were set in the pybullet simulation (a 0.15 m tag, 60 deg camera, 2-3 m starts).
+# docking node: the docking action (dock_robot, undock_robot) and the thesis's two-phase
+# algorithm (thesis 3.2, 4.2.2; names follow the thesis's symbols). Values were set in the
+# pybullet simulation (a 0.15 m tag, 60 deg camera, 2-3 m starts). The launch files also load
+# config/distance_angle.yaml into this node (it measures the tag as distance_angle does: frames,
+# tf_timeout, orientation source) and config/docking_smooth.yaml under smooth/.
+# d_min, the docking distance, is not here: it is each dock's distance_min in the dock database
+# (config/docks.yaml), the one docking distance.
 
-# d_min [m]: docking distance, camera to tag. Below it the robot stops (docked). Default 0.25.
-distance_min: 0.25
 # d_max [m]: distance at which the speeds reach V_max and the full twist; the distance ratio
 # d/d_max is clamped to [0, 1]. Default 3.0.
 distance_max: 3.0
@@ -24,12 +27,31 @@ max_angle: 0.03
 orientation_tolerance: 0.02
 # maxtwist2 [rad/s]: phase-2 angular speed at d >= d_max (scaled by d/d_max). Default 0.3.
 max_twist2: 0.3
-# [s]: no distance_angle input for this long: stop and report tag_lost. Default 1.0.
+# [s]: no tag measurement for this long: stop and report tag_lost (camera frames without the
+# tag are answered by holding the last command until then). Default 1.0.
 tag_timeout: 1.0
-# [-] id of the station's tag: camera frames without it (ar_pose_marker) are answered by
-# holding the last command until tag_timeout. Default 0.
-marker_id: 0
+
+# --- the docking action around the thesis's algorithm (autocharge.thesis_docking) ---
+# [s] no tag this long (waiting, or tag_lost: the thesis does not search): failed_to_detect_dock.
+# Default 5.0.
+detect_timeout: 5.0
+# [s] docked but not charging this long: failed_to_charge (only with a battery_state). Default 5.0.
+wait_charge_timeout: 5.0
+# [s] the whole docking, when the goal gives no max_docking_time: timeout. Default 120.0.
+time_limit: 120.0
+
+# --- the node ---
 # which controller docks: "thesis" (the keys above, autocharge.docking) or "smooth" (the keys
-# of config/docking_smooth.yaml, autocharge.smooth_docking; distance_min from this file).
-# Default thesis.
+# of config/docking_smooth.yaml under smooth/, autocharge.smooth_docking). The launch files'
+# `controller` arg sets it. Default thesis.
 controller: thesis
+# [s] no camera frame (ar_pose_marker) this long, in sim time and wall clock, during a goal:
+# the goal fails (failed_to_detect_dock) and the robot is stopped. Default 2.0.
+frame_timeout: 2.0
+# [s] a battery_state older than this no longer confirms charging. Default 3.0.
+battery_timeout: 3.0
+# [s] the whole undocking, when the goal gives no max_undocking_time: timeout. Default 30.0.
+undock_time_limit: 30.0
+# [s] at the staging pose after undocking but still charging this long: failed_to_control.
+# Default 5.0.
+charge_end_timeout: 5.0

@@ -1,5 +1,6 @@
 <!-- The real robot: Arduino over the serial bridge, odometry and PI wheel-speed control, the
-     robot model's tf, and the docking stack on a camera's image topics.
+     robot model's tf, and the docking stack on a camera's image topics, with the dock_robot /
+     undock_robot action servers (goals by hand: rosrun autocharge dock, see the README).
      e.g. roslaunch autocharge robot.launch port:=/dev/ttyACM0
           roslaunch autocharge robot.launch camera_image:=/usb_cam/image_rect
                     camera_info:=/usb_cam/camera_info -->
@@ -16,6 +17,9 @@
        doc="the camera's optical frame (z forward) the detector expresses tag poses in"/>
   <arg name="motor_controller_config" default="$(find autocharge)/config/motor_controller.yaml"
        doc="YAML of the PI controller: kp, ki, deadband_pwm (the thesis's motors start at 190)"/>
+  <arg name="controller" default="thesis" doc="docking controller: thesis (the thesis's two-phase algorithm) or smooth"/>
+  <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
+  <arg name="dock" default="" doc="dock id to dock at as soon as the robot starts; empty = wait for a dock_robot goal"/>
 
   <node pkg="autocharge" type="serial_bridge" name="serial_bridge" output="screen"
         respawn="true" respawn_delay="2">
@@ -36,5 +40,8 @@
     <arg name="camera_info" value="$(arg camera_info)"/>
     <arg name="camera_frame" value="$(arg camera_frame)"/>
     <arg name="output_frame" value="$(arg camera_optical_frame)"/>
+    <arg name="controller" value="$(arg controller)"/>
+    <arg name="docks_file" value="$(arg docks_file)"/>
+    <arg name="dock" value="$(arg dock)"/>
   </include>
 </launch>

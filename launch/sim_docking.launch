@@ -23,6 +23,10 @@
   <arg name="shutdown_on_result" default="false" doc="end the launch when the run has ended"/>
   <arg name="time_limit" default="120.0" doc="[s] sim time allowed for the docking"/>
   <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
+  <arg name="controller" default="thesis" doc="docking controller: thesis (the thesis's two-phase algorithm) or smooth"/>
+  <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
+  <arg name="dock" default="station" doc="dock id the docking node docks at on start-up (the demo); empty = wait for a goal (rosrun autocharge dock --id ...)"/>
+  <arg name="camera_image" default="camera/image_raw" doc="image topic the detector reads (a test may put a relay between)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -43,6 +47,10 @@
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
     <arg name="docking_config" value="$(arg docking_config)"/>
+    <arg name="controller" value="$(arg controller)"/>
+    <arg name="docks_file" value="$(arg docks_file)"/>
+    <arg name="dock" value="$(arg dock)"/>
+    <arg name="camera_image" value="$(arg camera_image)"/>
   </include>
 
   <node pkg="autocharge" type="dock_monitor" name="dock_monitor" output="screen"
@@ -57,6 +65,7 @@
 
   <arg name="topics" value="/clock /tf /tf_static odom ground_truth/odom ground_truth/contact cmd_vel
               ar_pose_marker distance_angle docking_state dock_result robot_path joint_states
+              battery_state dock_robot/feedback dock_robot/result undock_robot/feedback undock_robot/result
               camera/camera_info visualization_marker"/>
   <node if="$(eval record and not record_images)" pkg="rosbag" type="record" name="record"
         args="-O $(arg bag) $(arg topics)"/>

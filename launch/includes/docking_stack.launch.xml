@@ -1,15 +1,21 @@
 <?xml version="1.0"?>
 <!-- The docking pipeline, the same in simulation and on the robot:
-     tag_detector -> ar_pose_marker -> distance_angle -> docking -> cmd_vel. -->
+     tag_detector -> ar_pose_marker -> docking (the dock_robot / undock_robot actions) -> cmd_vel,
+     and distance_angle (the thesis's measurement, for the record and the plots). -->
 <launch>
   <arg name="camera_image" default="camera/image_raw" doc="sensor_msgs/Image topic of the camera"/>
   <arg name="camera_info" default="camera/camera_info" doc="sensor_msgs/CameraInfo topic of the camera"/>
   <arg name="output_frame" default="camera_link_optical" doc="frame the detector expresses tag poses in"/>
   <arg name="camera_frame" default="camera_link" doc="camera body frame (x forward, y left) distance_angle works in"/>
   <arg name="marker_size" default="15.0" doc="[cm] edge of the tag's black square"/>
-  <arg name="marker_id" default="0" doc="id of the station's tag"/>
+  <arg name="marker_id" default="0" doc="id of the tag distance_angle measures (the docking node takes each dock's tag from the dock database)"/>
   <arg name="cmd_vel" default="cmd_vel" doc="geometry_msgs/Twist topic the docking node commands"/>
   <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
+  <arg name="smooth_config" default="$(find autocharge)/config/docking_smooth.yaml" doc="parameters of the smooth controller (YAML)"/>
+  <arg name="controller" default="thesis" doc="docking controller: thesis (the thesis's two-phase algorithm) or smooth"/>
+  <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
+  <arg name="dock" default="" doc="dock id to dock at as soon as the node starts; empty = wait for a dock_robot goal"/>
+  <arg name="ar_pose_marker" default="ar_pose_marker" doc="AlvarMarkers topic the docking node takes its camera frames from"/>
 
   <!-- Ambiguous poses (IPPE's two solutions indistinguishable, far away) are published with
        confidence 0: their position is good, their rotation may be mirrored. distance_angle uses
@@ -28,8 +34,16 @@
     <param name="camera_frame" value="$(arg camera_frame)"/>
   </node>
 
+  <!-- The docking node measures the tag as distance_angle does: the same YAML, frames, tf. -->
   <node pkg="autocharge" type="docking" name="docking" output="screen">
+    <rosparam command="load" file="$(find autocharge)/config/distance_angle.yaml"/>
     <rosparam command="load" file="$(arg docking_config)"/>
+    <rosparam command="load" file="$(arg smooth_config)" ns="smooth"/>
+    <param name="camera_frame" value="$(arg camera_frame)"/>
+    <param name="controller" value="$(arg controller)"/>
+    <param name="docks_file" value="$(arg docks_file)"/>
+    <param name="dock_on_start" value="$(arg dock)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
+    <remap from="ar_pose_marker" to="$(arg ar_pose_marker)"/>
   </node>
 </launch>

@@ -8,15 +8,12 @@ import math
 from dataclasses import dataclass
 
 import rospy
-import tf2_ros
 
 from autocharge.config import check
 from autocharge.extraction import DistanceAngleExtractor, ExtractionConfig, InvalidPose
-from autocharge.geometry import yaw_from_quaternion
 from autocharge.msg import AlvarMarkers, DistanceAngle
 from autocharge.ros import params
-from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
-from autocharge.ros.wall_timeouts import WallTimeouts, lookup_transform
+from autocharge.ros.tag_frames import TF_ERRORS, FrameReader, marker_stamp
 
 
 @dataclass
@@ -36,17 +33,11 @@ class DistanceAngleNode:
     def __init__(self):
         self.cfg = params.load(NodeConfig)
         self.extractor = DistanceAngleExtractor(params.load(ExtractionConfig))
-        self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.reader = FrameReader(self.cfg.camera_frame, self.cfg.odom_frame, self.cfg.base_frame,
+                                  self.cfg.tf_timeout)
         self.pub = rospy.Publisher("distance_angle", DistanceAngle, queue_size=10)
         self.seen = False
-        self.timeouts = WallTimeouts()
         self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5)
-
-    def lookup(self, target, source, stamp):
-        """tf at ``stamp``, waiting up to tf_timeout of wall clock."""
-        return lookup_transform(self.tf_buffer, target, source, stamp, self.cfg.tf_timeout,
-                                self.timeouts)
 
     def on_markers(self, msg):
         marker = next((m for m in msg.markers if m.id == self.cfg.marker_id), None)
@@ -56,18 +47,14 @@ class DistanceAngleNode:
             # the detector could not tell the pose from its mirror image: rotation unusable
             rospy.logwarn_throttle(5.0, "distance_angle: ambiguous tag rotation, frame skipped")
             return
-        stamp = marker.header.stamp if not marker.header.stamp.is_zero() else msg.header.stamp
-        frame = marker.pose.header.frame_id or msg.header.frame_id
+        stamp = marker_stamp(marker, msg)
         try:
-            t_cam_tag = transform_to_matrix(self.lookup(self.cfg.camera_frame, frame, stamp)) \
-                @ pose_to_matrix(marker.pose.pose)
+            t_cam_tag = self.reader.tag_in_camera(marker, msg)
             yaw = float("nan")
             if self.extractor.config.orientation_source == "odom":
-                q = self.lookup(self.cfg.odom_frame, self.cfg.base_frame, stamp).rotation
-                yaw = yaw_from_quaternion((q.x, q.y, q.z, q.w))
+                yaw = self.reader.odom_yaw(stamp)
             da = self.extractor.update(t_cam_tag, yaw)
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
-                tf2_ros.ExtrapolationException) as e:
+        except TF_ERRORS as e:
             rospy.logwarn_throttle(2.0, "distance_angle: no transform at the marker's stamp: %s" % e)
             return
         except (InvalidPose, ValueError) as e:

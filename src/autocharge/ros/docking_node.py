@@ -1,99 +1,275 @@
-"""docking node: distance_angle -> cmd_vel, the two-phase algorithm (thesis 3.2, 4.2.2).
+"""docking node: the docking action servers, one control cycle per camera frame.
 
-Publishes one ``cmd_vel`` (geometry_msgs/Twist) and one ``docking_state``
-(autocharge/DockingState) per camera frame: for a frame with the tag, the answer to its
-``distance_angle``; for a frame without it (an ``ar_pose_marker`` message that lacks
-``~marker_id``), the last command again until ``~tag_timeout``, then a zero Twist. So every
-frame is answered (the simulation's lockstep relies on that), and the robot stops when the tag
-is lost, when docked, and on shutdown. A timer stops it too if no frames come at all.
+Serves ``dock_robot`` (autocharge/DockAction: dock at a dock of the database by id) and
+``undock_robot`` (autocharge/UndockAction: back to the dock's staging pose). ``~controller``
+selects the docking core: ``thesis`` (autocharge.docking, the thesis's two-phase controller,
+unchanged, behind autocharge.thesis_docking) or ``smooth`` (autocharge.smooth_docking, its
+parameters under ``~smooth/``). Station geometry (tag id and size, docking and staging
+distance) comes from the dock database ``~docks_file`` (autocharge.docks); ``~dock_on_start``
+docks at once at start-up, without a client (the simulated demo).
+
+Every camera frame (an ``ar_pose_marker`` message, autocharge/AlvarMarkers) is answered with
+exactly one ``cmd_vel`` (geometry_msgs/Twist) and one ``docking_state`` (autocharge/DockingState,
+phase = the controller's state; ``idle`` without a goal): the simulation's lockstep waits for
+that answer (autocharge.docking_task.DockingRunner owns the rule). The tag is measured here from
+tf at the frame's stamp as distance_angle does (autocharge.ros.tag_frames, thesis 4.2.1),
+together with base_link's odom pose at that stamp. Charging is read from ``battery_state``
+(sensor_msgs/BatteryState: CHARGING or FULL = charging), the same topic on the robot.
+
+Zero velocity goes out at once on cancel, on preemption by a new goal, on node shutdown, and as
+the answer to the frame in which a docking fails or ends. Out of lockstep order (a cancel
+between frames), so the lockstep simulation may run one frame ahead after a cancel.
 """
 import math
+import os
 import threading
+import time
 from dataclasses import dataclass
 
+import actionlib
+import rospkg
 import rospy
 from geometry_msgs.msg import Twist
+from sensor_msgs.msg import BatteryState
 
-from autocharge.docking import DockingConfig, DockingController
 from autocharge.config import check
-from autocharge.msg import AlvarMarkers, DistanceAngle, DockingState
+from autocharge.dock_interface import ChargingSignal
+from autocharge.docking import DockingConfig
+from autocharge.docking_task import (Cancelled, DockingRunner, DockingTasks, failure,
+                                     feedback_state)
+from autocharge.docks import load_docks
+from autocharge.extraction import ExtractionConfig
+from autocharge.msg import (AlvarMarkers, DockAction, DockFeedback, DockingState, DockResult,
+                            UndockAction, UndockFeedback, UndockResult)
 from autocharge.ros import params
+from autocharge.ros.tag_frames import FrameReader
+from autocharge.smooth_docking import DockingError, SmoothDockingConfig
+from autocharge.thesis_docking import ThesisTaskConfig
+from autocharge.undocking import UndockingConfig
 
-WATCHDOG_RATE = 10.0  # [Hz] how often the tag timeout is checked
+WATCHDOG_RATE = 10.0  # [Hz] how often the frame timeout is checked
+POLL = 0.02           # [s] wall clock between the action threads' looks at their goal
+CHARGING_STATES = (BatteryState.POWER_SUPPLY_STATUS_CHARGING, BatteryState.POWER_SUPPLY_STATUS_FULL)
 
 
 @dataclass
-class NodeConfig:
-    marker_id: int = 0  # [-] the station's tag: frames without it are answered by holding
+class DockingNodeConfig:
+    controller: str = "thesis"          # docking core: thesis or smooth
+    docks_file: str = ""                # dock database YAML; "" = the package's config/docks.yaml
+    dock_on_start: str = ""             # dock id to dock at on start-up; "" = wait for a goal
+    camera_frame: str = "camera_link"   # camera body frame the tag is measured in (x forward)
+    odom_frame: str = "odom"
+    base_frame: str = "base_link"
+    tf_timeout: float = 0.2             # [s] wall clock to wait for tf at a frame's stamp
+    frame_timeout: float = 2.0          # [s] no camera frame this long: the goal fails, stopped
+    battery_timeout: float = 3.0        # [s] battery_state older than this confirms no charging
 
     def __post_init__(self):
-        self.marker_id = int(check("marker_id", self.marker_id, 0))
+        self.tf_timeout = check("tf_timeout", self.tf_timeout, 0.0)
+        self.frame_timeout = check("frame_timeout", self.frame_timeout, 0.0, low_open=True)
+        self.battery_timeout = check("battery_timeout", self.battery_timeout, 0.0, low_open=True)
+
+
+def result_code(result_type, code):
+    """The one map from a core outcome code (autocharge.docking_task.Outcome.code) to the
+    action result's error_code: the constant of the same name, upper case (UNKNOWN if none)."""
+    return getattr(result_type, code.upper(), result_type.UNKNOWN)
+
+
+def feedback_code(feedback_type, state):
+    """The action feedback's state constant for a controller state (NONE if it has none)."""
+    return getattr(feedback_type, feedback_state(state).upper(), feedback_type.NONE)
+
+
+def to_result(result_type, outcome):
+    result = result_type(success=outcome.success, error_code=result_code(result_type, outcome.code),
+                         error_msg=outcome.message)
+    if hasattr(result, "num_retries"):
+        result.num_retries = outcome.retries
+    return result
+
+
+def camera_estimate(cmd, distance_min):
+    """(distance [m], angle [rad], orientation [rad]) of the camera against the tag (as
+    DistanceAngle) from a Command's estimated errors against the docking point."""
+    x, y = cmd.distance_error + distance_min, cmd.lateral_error
+    return math.hypot(x, y), math.atan2(y, x), cmd.heading_error
 
 
 class DockingNode:
     def __init__(self):
-        self.cfg = params.load(NodeConfig)
-        self.controller = DockingController(params.load(DockingConfig))
-        self.last_cmd = None
-        self.lock = threading.Lock()  # the three callbacks run in different threads
+        self.cfg = cfg = params.load(DockingNodeConfig)
+        docks_file = cfg.docks_file or os.path.join(rospkg.RosPack().get_path("autocharge"),
+                                                    "config", "docks.yaml")
+        self.charging = ChargingSignal(cfg.battery_timeout)
+        self.tasks = DockingTasks(load_docks(docks_file), cfg.controller,
+                                  params.load(SmoothDockingConfig, prefix="smooth/"),
+                                  params.load(DockingConfig), params.load(ThesisTaskConfig),
+                                  params.load(UndockingConfig), params.load(ExtractionConfig),
+                                  self.charging)
+        rospy.loginfo("docking: controller %s, docks %s from %s", cfg.controller,
+                      ", ".join(sorted(self.tasks.docks)), docks_file)
+        self.runner = DockingRunner(cfg.frame_timeout, self.on_ended)
+        self.reader = FrameReader(cfg.camera_frame, cfg.odom_frame, cfg.base_frame, cfg.tf_timeout)
+        self.lock = threading.Lock()  # frames, timer, battery and the action threads
+        self.state = None             # state name of the last published command
+        self.frame_wall = time.monotonic()  # [s] wall clock of the last camera frame
+        self.ended = []               # tasks ended since the last publish (logged after it)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.state_pub = rospy.Publisher("docking_state", DockingState, queue_size=10)
-        self.phase = None
-        rospy.on_shutdown(self.stop)
-        self.sub = rospy.Subscriber("distance_angle", DistanceAngle, self.on_input, queue_size=1)
-        self.frames = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_frame, queue_size=1)
-        self.timer = rospy.Timer(rospy.Duration(1.0 / WATCHDOG_RATE), self.on_timer)
-
-    def on_input(self, msg):
-        t = msg.header.stamp.to_sec() if not msg.header.stamp.is_zero() else rospy.get_time()
-        with self.lock:
+        rospy.on_shutdown(self.on_shutdown)
+        self.servers = {}  # server -> the Task its execute callback runs
+        self.dock_server = self._server("dock_robot", DockAction, self.execute_dock)
+        self.undock_server = self._server("undock_robot", UndockAction, self.execute_undock)
+        if cfg.dock_on_start:
             try:
-                cmd = self.controller.update(msg.distance, msg.angle, msg.orientation, t)
-            except ValueError as e:
-                rospy.logwarn_throttle(2.0, "docking: input ignored: %s" % e)
-                return
-            self.publish(cmd, msg)
+                self.runner.start(self.tasks.dock(cfg.dock_on_start))
+                rospy.loginfo("docking: docking at %s on start-up", cfg.dock_on_start)
+            except DockingError as e:
+                rospy.logerr("docking: dock_on_start: %s", e)
+        rospy.Subscriber("battery_state", BatteryState, self.on_battery, queue_size=1)
+        rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_frame, queue_size=1)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / WATCHDOG_RATE), self.on_timer)
+        self.dock_server.start()
+        self.undock_server.start()
 
+    def _server(self, name, action, execute):
+        server = actionlib.SimpleActionServer(name, action, execute_cb=execute, auto_start=False)
+        server.register_preempt_callback(lambda: self.on_preempt(server))
+        self.servers[server] = None
+        return server
+
+    # ---- camera frames, battery, watchdog ----------------------------------------------------
     def on_frame(self, msg):
-        """A camera frame without the tag: hold the last command until the tag timeout."""
-        if any(m.id == self.cfg.marker_id for m in msg.markers):
-            return  # answered through distance_angle
-        t = msg.header.stamp.to_sec() if not msg.header.stamp.is_zero() else rospy.get_time()
+        stamp = msg.header.stamp if not msg.header.stamp.is_zero() else rospy.Time.now()
+        active = self.runner.task is not None  # tf only when a goal needs it (waits outside the lock)
+        odom = self.reader.odom_pose(stamp) if active else None
+        tags = self.reader.tags(msg) if active else {}
         with self.lock:
-            cmd = self.controller.check_timeout(t) or self.last_cmd
-            if cmd is not None:
-                self.publish(cmd, None, msg.header.stamp)
+            self.frame_wall = time.monotonic()
+            self.publish(self.runner.frame(stamp.to_sec(), tags, odom), stamp)
+
+    def on_battery(self, msg):
+        with self.lock:
+            self.charging.update(rospy.get_time(), msg.power_supply_status in CHARGING_STATES)
 
     def on_timer(self, _event):
-        # The stop goes out once, on entering waiting / tag_lost: the robot's own command
-        # timeouts keep it stopped, and a simulation in lockstep must not take a timer's
-        # message for the answer to a camera frame.
+        # frames missing in sim time and in wall clock: a lockstep simulation's clock jumps at
+        # its start (and stands while it waits), which alone is no missing frame
+        if time.monotonic() - self.frame_wall < self.cfg.frame_timeout:
+            return
         with self.lock:
-            cmd = self.controller.check_timeout(rospy.get_time())
-            if cmd is not None and cmd.phase != self.phase:
-                self.publish(cmd, None)
+            self.stop_now(self.runner.watchdog(rospy.get_time()))
 
-    def publish(self, cmd, msg, stamp=None):
-        self.last_cmd = cmd
+    # ---- output ---------------------------------------------------------------------------
+    def publish(self, cmd, stamp):
+        """cmd_vel and docking_state for one Command (call with the lock held)."""
         twist = Twist()
         twist.linear.x, twist.angular.z = cmd.linear, cmd.angular
         self.cmd_pub.publish(twist)
-        state = DockingState(phase=cmd.phase, linear=cmd.linear, angular=cmd.angular,
-                             desired_orientation=cmd.desired_orientation)
-        if msg is not None:
-            state.header = msg.header
-            state.distance, state.angle, state.orientation = msg.distance, msg.angle, msg.orientation
-        else:
-            state.header.stamp = stamp if stamp is not None else rospy.Time.now()
-            state.distance = state.angle = state.orientation = float("nan")
+        task = self.runner.cycled  # the task this command comes from, if any
+        nan = math.nan
+        state = DockingState(phase=cmd.state, linear=cmd.linear, angular=cmd.angular,
+                             desired_orientation=nan, distance=nan, angle=nan, orientation=nan)
+        state.header.stamp = stamp
+        if task is not None:
+            state.desired_orientation = getattr(task.controller, "desired_orientation", nan)
+            if task.measurement is not None:
+                state.distance, state.angle, state.orientation = task.measurement.distance_angle
         self.state_pub.publish(state)
-        if cmd.phase != self.phase:
-            rospy.loginfo("docking: %s -> %s (distance %.3f m, angle %.1f deg, orientation %.1f deg)",
-                          self.phase, cmd.phase, state.distance, math.degrees(state.angle),
-                          math.degrees(state.orientation))
-            self.phase = cmd.phase
-        rospy.logdebug("docking %s: v %.3f m/s w %.3f rad/s", cmd.phase, cmd.linear, cmd.angular)
+        if cmd.state != self.state:
+            rospy.loginfo("docking: %s -> %s: %s", self.state, cmd.state, cmd.message)
+            self.state = cmd.state
+        rospy.logdebug("docking %s: v %.3f m/s w %.3f rad/s", cmd.state, cmd.linear, cmd.angular)
+        for task in self.ended:
+            o = task.outcome
+            (rospy.loginfo if o.success else rospy.logwarn)(
+                "docking: %s at %s %s: %s (%d retries)", task.kind, task.dock.id,
+                "succeeded" if o.success else "failed, " + o.code, o.message, o.retries)
+        self.ended = []
 
-    def stop(self):
-        """Safe state: zero velocity (called on shutdown)."""
+    def stop_now(self, cmd):
+        """Publish a stop at once (lock held); nothing for None (nothing was stopped)."""
+        if cmd is not None:
+            self.publish(cmd, rospy.Time.now())
+
+    def on_ended(self, task):
+        """A task has ended (lock held): remember its station, log it after the command."""
+        self.tasks.ended(task)
+        self.ended.append(task)
+
+    def on_shutdown(self):
+        """Safe state: zero velocity."""
+        with self.lock:
+            self.runner.cancel("node shutdown")
         self.cmd_pub.publish(Twist())
+
+    # ---- actions --------------------------------------------------------------------------
+    def on_preempt(self, server):
+        """Cancel, or a new goal on the same server: stop at once."""
+        with self.lock:
+            if self.servers.get(server) is not None and self.servers[server] is self.runner.task:
+                self.stop_now(self.runner.cancel("cancelled"))
+
+    def execute_dock(self, goal):
+        self.execute(self.dock_server, DockResult, lambda: self.tasks.dock(goal.dock_id,
+                                                                           goal.max_docking_time),
+                     self.dock_feedback)
+
+    def execute_undock(self, goal):
+        self.execute(self.undock_server, UndockResult, lambda: self.tasks.undock(
+            goal.dock_id, goal.max_undocking_time), self.undock_feedback)
+
+    def execute(self, server, result_type, make_task, feedback):
+        """Run one goal to its end (the frames do the work); report feedback and the result."""
+        try:
+            task = make_task()
+        except DockingError as e:
+            outcome = failure(e)
+            rospy.logwarn("docking: goal refused: %s", outcome.message)
+            server.set_aborted(to_result(result_type, outcome), outcome.message)
+            return
+        with self.lock:
+            self.servers[server] = task
+            self.stop_now(self.runner.start(task, rospy.get_time()))
+        rospy.loginfo("docking: %s goal at %s", task.kind, task.dock.id)
+        reported = None
+        while task.outcome is None:
+            if server.is_preempt_requested() or rospy.is_shutdown():
+                self.on_preempt(server)
+                break
+            if task.last is not None and task.last is not reported:
+                reported = task.last
+                server.publish_feedback(feedback(task))
+            time.sleep(POLL)
+        with self.lock:
+            self.servers[server] = None
+            task.finish(failure(Cancelled("node shutdown")))  # unless it has ended already
+        outcome = task.outcome
+        result = to_result(result_type, outcome)
+        if outcome.success:
+            server.set_succeeded(result, outcome.message)
+        elif outcome.code == "cancelled":
+            server.set_preempted(result, outcome.message)
+        else:
+            server.set_aborted(result, outcome.message)
+
+    def dock_feedback(self, task):
+        cmd = task.last
+        fb = DockFeedback(state=feedback_code(DockFeedback, cmd.state), phase=cmd.state,
+                          num_retries=cmd.retries)
+        fb.docking_time = cmd_time(task)
+        fb.distance, fb.angle, fb.orientation = camera_estimate(cmd, task.dock.dock.distance_min)
+        return fb
+
+    def undock_feedback(self, task):
+        cmd = task.last
+        fb = UndockFeedback(state=feedback_code(UndockFeedback, cmd.state), phase=cmd.state)
+        fb.undocking_time = cmd_time(task)
+        fb.distance = camera_estimate(cmd, task.dock.dock.distance_min)[0]
+        return fb
+
+
+def cmd_time(task):
+    """[s] since the task's first cycle."""
+    return rospy.get_time() - task.start_time if task.start_time is not None else 0.0
