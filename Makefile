@@ -42,7 +42,7 @@ help:
 	@echo "make test   set up, then run every test (unit, simulation, rostest)"
 	@echo "make setup  only the set-up: apt packages, venv, catkin workspace"
 	@echo "make -s env set up, then print the file to source for a shell with ROS and the venv"
-	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=50; results in out/bench/)"
+	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=200; results in out/bench/)"
 	@echo "make firmware  build the Arduino UNO firmware and its simavr bench"
 	@echo "make upload PORT=/dev/ttyUSB0  flash the firmware with avrdude"
 	@echo "make rviz   install rviz (large; not needed for demo or test)"
@@ -70,9 +70,12 @@ $(STAMP)/venv: requirements.txt $(STAMP)/apt
 	$(VENV)/bin/pip install --disable-pip-version-check -q -r requirements.txt
 	@touch $@
 
-ws: $(WS)/devel/setup.bash
-$(WS)/devel/setup.bash: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(wildcard action/*.action) $(STAMP)/venv
+# The stamp is written only after a successful build: a failed one leaves devel/setup.bash
+# behind, which must not make the next run skip the build.
+ws: $(STAMP)/ws
+$(STAMP)/ws: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg action/*.action) $(STAMP)/venv
 	@mkdir -p $(WS)/src
+	@rm -f $@
 	@ln -sfn $(ROOT) $(WS)/src/autocharge
 	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(VENV)/bin/python -DCATKIN_ENABLE_TESTING=OFF > $(WS)/catkin_make.log 2>&1 \
 	  || { tail -40 $(WS)/catkin_make.log; exit 1; }

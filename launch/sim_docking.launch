@@ -23,9 +23,10 @@
   <arg name="shutdown_on_result" default="false" doc="end the launch when the run has ended"/>
   <arg name="time_limit" default="120.0" doc="[s] sim time allowed for the docking"/>
   <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
+  <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
+  <arg name="dock_id" default="station" doc="the dock to dock on (an id of docks_file)"/>
+  <arg name="dock_on_start" default="true" doc="the docking node docks at dock_id on start-up (the demo); false = it waits for a goal (rosrun autocharge dock --id ...)"/>
   <arg name="controller" default="thesis" doc="docking controller: thesis (the thesis's two-phase algorithm) or smooth"/>
-  <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
-  <arg name="dock" default="station" doc="dock id the docking node docks at on start-up (the demo); empty = wait for a goal (rosrun autocharge dock --id ...)"/>
   <arg name="camera_image" default="camera/image_raw" doc="image topic the detector reads (a test may put a relay between)"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -43,13 +44,14 @@
     <arg name="camera_width" value="$(arg camera_width)"/>
     <arg name="camera_height" value="$(arg camera_height)"/>
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="docks_file" value="$(arg docks_file)"/>
   </include>
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
     <arg name="docking_config" value="$(arg docking_config)"/>
     <arg name="controller" value="$(arg controller)"/>
     <arg name="docks_file" value="$(arg docks_file)"/>
-    <arg name="dock" value="$(arg dock)"/>
+    <arg name="dock" value="$(eval dock_id if dock_on_start else '')"/>
     <arg name="camera_image" value="$(arg camera_image)"/>
   </include>
 
@@ -59,13 +61,15 @@
     <param name="result_file" value="$(arg result_file)"/>
     <param name="shutdown_on_result" value="$(arg shutdown_on_result)"/>
     <param name="time_limit" value="$(arg time_limit)"/>
+    <param name="docks_file" value="$(arg docks_file)"/>
+    <param name="dock_id" value="$(arg dock_id)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find autocharge)/rviz/docking.rviz"/>
 
-  <arg name="topics" value="/clock /tf /tf_static odom ground_truth/odom ground_truth/contact cmd_vel
+  <arg name="topics" value="/clock /tf /tf_static odom ground_truth/odom ground_truth/contact ground_truth/charging battery_state cmd_vel
               ar_pose_marker distance_angle docking_state dock_result robot_path joint_states
-              battery_state dock_robot/feedback dock_robot/result undock_robot/feedback undock_robot/result
+              dock_robot/feedback dock_robot/result undock_robot/feedback undock_robot/result
               camera/camera_info visualization_marker"/>
   <node if="$(eval record and not record_images)" pkg="rosbag" type="record" name="record"
         args="-O $(arg bag) $(arg topics)"/>

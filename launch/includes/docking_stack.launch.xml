@@ -36,10 +36,10 @@
 
   <!-- The docking node measures the tag as distance_angle does: the same YAML, frames, tf. -->
   <node pkg="autocharge" type="docking" name="docking" output="screen">
-    <rosparam command="load" file="$(find autocharge)/config/distance_angle.yaml"/>
     <rosparam command="load" file="$(arg docking_config)"/>
     <rosparam command="load" file="$(arg smooth_config)" ns="smooth"/>
-    <param name="camera_frame" value="$(arg camera_frame)"/>
+    <rosparam command="load" file="$(find autocharge)/config/distance_angle.yaml" ns="measurement"/>
+    <param name="measurement/camera_frame" value="$(arg camera_frame)"/>
     <param name="controller" value="$(arg controller)"/>
     <param name="docks_file" value="$(arg docks_file)"/>
     <param name="dock_on_start" value="$(arg dock)"/>

@@ -31,13 +31,14 @@ class NodeConfig:
 
 class DistanceAngleNode:
     def __init__(self):
-        self.cfg = params.load(NodeConfig)
-        self.extractor = DistanceAngleExtractor(params.load(ExtractionConfig))
+        self.cfg = params.load(NodeConfig, ExtractionConfig)
+        self.extractor = DistanceAngleExtractor(params.load(ExtractionConfig, NodeConfig))
         self.reader = FrameReader(self.cfg.camera_frame, self.cfg.odom_frame, self.cfg.base_frame,
                                   self.cfg.tf_timeout)
         self.pub = rospy.Publisher("distance_angle", DistanceAngle, queue_size=10)
         self.seen = False
-        self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5)
+        self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5,
+                                    tcp_nodelay=True)
 
     def on_markers(self, msg):
         marker = next((m for m in msg.markers if m.id == self.cfg.marker_id), None)

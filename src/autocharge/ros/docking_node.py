@@ -42,11 +42,13 @@ from autocharge.extraction import ExtractionConfig
 from autocharge.msg import (AlvarMarkers, DockAction, DockFeedback, DockingState, DockResult,
                             UndockAction, UndockFeedback, UndockResult)
 from autocharge.ros import params
+from autocharge.ros.distance_angle_node import NodeConfig as MeasurementConfig
 from autocharge.ros.tag_frames import FrameReader
 from autocharge.smooth_docking import DockingError, SmoothDockingConfig
 from autocharge.thesis_docking import ThesisTaskConfig
 from autocharge.undocking import UndockingConfig
 
+SMOOTH, MEASUREMENT = "smooth", "measurement"  # parameter sub-namespaces
 WATCHDOG_RATE = 10.0  # [Hz] how often the frame timeout is checked
 POLL = 0.02           # [s] wall clock between the action threads' looks at their goal
 CHARGING_STATES = (BatteryState.POWER_SUPPLY_STATUS_CHARGING, BatteryState.POWER_SUPPLY_STATUS_FULL)
@@ -57,15 +59,10 @@ class DockingNodeConfig:
     controller: str = "thesis"          # docking core: thesis or smooth
     docks_file: str = ""                # dock database YAML; "" = the package's config/docks.yaml
     dock_on_start: str = ""             # dock id to dock at on start-up; "" = wait for a goal
-    camera_frame: str = "camera_link"   # camera body frame the tag is measured in (x forward)
-    odom_frame: str = "odom"
-    base_frame: str = "base_link"
-    tf_timeout: float = 0.2             # [s] wall clock to wait for tf at a frame's stamp
     frame_timeout: float = 2.0          # [s] no camera frame this long: the goal fails, stopped
     battery_timeout: float = 3.0        # [s] battery_state older than this confirms no charging
 
     def __post_init__(self):
-        self.tf_timeout = check("tf_timeout", self.tf_timeout, 0.0)
         self.frame_timeout = check("frame_timeout", self.frame_timeout, 0.0, low_open=True)
         self.battery_timeout = check("battery_timeout", self.battery_timeout, 0.0, low_open=True)
 
@@ -98,24 +95,30 @@ def camera_estimate(cmd, distance_min):
 
 class DockingNode:
     def __init__(self):
-        self.cfg = cfg = params.load(DockingNodeConfig)
+        own = (DockingNodeConfig, DockingConfig, ThesisTaskConfig, UndockingConfig)
+        sub = dict(subspaces=(SMOOTH, MEASUREMENT))
+        self.cfg = cfg = params.load(own[0], *own[1:], **sub)
+        docking, thesis_task, undocking = (params.load(c, *own, **sub) for c in own[1:])
+        # the tag is measured as distance_angle does, with its parameters (not its marker_id:
+        # the dock database names each dock's tag)
+        frames = params.load(MeasurementConfig, ExtractionConfig, namespace="~%s/" % MEASUREMENT)
+        extraction = params.load(ExtractionConfig, MeasurementConfig, namespace="~%s/" % MEASUREMENT)
+        smooth = params.load(SmoothDockingConfig, namespace="~%s/" % SMOOTH)
         docks_file = cfg.docks_file or os.path.join(rospkg.RosPack().get_path("autocharge"),
                                                     "config", "docks.yaml")
         self.charging = ChargingSignal(cfg.battery_timeout)
-        self.tasks = DockingTasks(load_docks(docks_file), cfg.controller,
-                                  params.load(SmoothDockingConfig, prefix="smooth/"),
-                                  params.load(DockingConfig), params.load(ThesisTaskConfig),
-                                  params.load(UndockingConfig), params.load(ExtractionConfig),
-                                  self.charging)
+        self.tasks = DockingTasks(load_docks(docks_file), cfg.controller, smooth, docking,
+                                  thesis_task, undocking, extraction, self.charging)
         rospy.loginfo("docking: controller %s, docks %s from %s", cfg.controller,
                       ", ".join(sorted(self.tasks.docks)), docks_file)
         self.runner = DockingRunner(cfg.frame_timeout, self.on_ended)
-        self.reader = FrameReader(cfg.camera_frame, cfg.odom_frame, cfg.base_frame, cfg.tf_timeout)
+        self.reader = FrameReader(frames.camera_frame, frames.odom_frame, frames.base_frame,
+                                  frames.tf_timeout)
         self.lock = threading.Lock()  # frames, timer, battery and the action threads
         self.state = None             # state name of the last published command
         self.frame_wall = time.monotonic()  # [s] wall clock of the last camera frame
         self.ended = []               # tasks ended since the last publish (logged after it)
-        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
         self.state_pub = rospy.Publisher("docking_state", DockingState, queue_size=10)
         rospy.on_shutdown(self.on_shutdown)
         self.servers = {}  # server -> the Task its execute callback runs
@@ -128,7 +131,8 @@ class DockingNode:
             except DockingError as e:
                 rospy.logerr("docking: dock_on_start: %s", e)
         rospy.Subscriber("battery_state", BatteryState, self.on_battery, queue_size=1)
-        rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_frame, queue_size=1)
+        rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_frame, queue_size=1,
+                         tcp_nodelay=True)
         self.timer = rospy.Timer(rospy.Duration(1.0 / WATCHDOG_RATE), self.on_timer)
         self.dock_server.start()
         self.undock_server.start()

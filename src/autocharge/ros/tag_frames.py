@@ -28,7 +28,7 @@ class FrameReader:
         self.camera_frame, self.odom_frame, self.base_frame = camera_frame, odom_frame, base_frame
         self.tf_timeout = tf_timeout
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer, tcp_nodelay=True)
         self.timeouts = WallTimeouts()
 
     def lookup(self, target, source, stamp):
