@@ -8,7 +8,9 @@ undocking (``autocharge.undocking``). Geometry comes from the dock database: the
 staging distances, the tag's id and size.
 
 ``DockingRunner`` owns the contract the lockstep simulation relies on: exactly one Command per
-camera frame (``frame()``), the active task's, or a stop when no goal is active. A task ends in
+camera frame (``frame()``), the active task's, or a stop when no goal is active (in state
+``idle``, or in the final state of the task that ended last: a robot left charging still says
+``charging``). A task ends in
 its controller's final state; ``cancel()`` and a new goal end it at once with a stop. When the
 frames stop for ``frame_timeout``, ``watchdog()`` ends it (FailedToDetectDock) with a stop:
 no command is given between frames otherwise, so that each frame has exactly its one answer.
@@ -188,6 +190,7 @@ class DockingRunner:
         self.task = None              # type: Optional[Task]
         self.cycled = None            # type: Optional[Task] the task of the last Command given
         self.last_cycle = None        # [s] time of the last cycle (None: none yet)
+        self.resting = IDLE           # state of the stops without a task
         self.skipped = 0              # [-] frames answered with a stop for want of an odom pose
 
     def start(self, task, t=None):
@@ -198,19 +201,23 @@ class DockingRunner:
         self.task, self.last_cycle = task, t
         return cmd
 
+    def idle(self):
+        """The stop answering a frame without a task."""
+        return stop(self.resting, "no goal")
+
     def cancel(self, why="cancelled"):
         """End the active task as cancelled. Returns the stop to publish at once, or None when
         no task was active."""
-        return self._end(Cancelled(why))
+        return self._end(Cancelled(why), IDLE)
 
-    def _end(self, error):
-        task, self.task, self.cycled = self.task, None, None
+    def _end(self, error, resting):
+        task, self.task, self.cycled, self.resting = self.task, None, None, resting
         if task is None:
             return None
         retries = task.last.retries if task.last is not None else 0
         task.finish(failure(error, retries))
         self.ended(task)
-        return stop(IDLE, "%s: %s" % (error.code, error))
+        return stop(resting, "%s: %s" % (error.code, error))
 
     def frame(self, t, tags, odom_pose):
         """The Command answering one camera frame at stamp ``t`` [s] with ``tags`` (dict tag
@@ -218,7 +225,7 @@ class DockingRunner:
         without a cycle)."""
         self.cycled = None
         if self.task is None:
-            return stop(IDLE, "no goal")
+            return self.idle()
         if odom_pose is None:
             self.skipped += 1
             state = self.task.last.state if self.task.last is not None else IDLE
@@ -235,7 +242,8 @@ class DockingRunner:
         publish; None otherwise."""
         if not self.watchdog_due(t):
             return None
-        return self._end(FailedToDetectDock("no camera frame for %.1f s" % (t - self.last_cycle)))
+        return self._end(FailedToDetectDock("no camera frame for %.1f s" % (t - self.last_cycle)),
+                         FAILED)
 
     def _cycle(self, t, tags, odom_pose):
         task = self.cycled = self.task
@@ -245,6 +253,6 @@ class DockingRunner:
         except ValueError as e:  # non-finite time or pose: stop, keep the task
             return stop(task.last.state if task.last is not None else IDLE, str(e))
         if task.outcome is not None:
-            self.task = None
+            self.task, self.resting = None, cmd.state
             self.ended(task)
         return cmd

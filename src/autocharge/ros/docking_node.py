@@ -117,6 +117,7 @@ class DockingNode:
         self.lock = threading.Lock()  # frames, timer, battery and the action threads
         self.state = None             # state name of the last published command
         self.frame_wall = time.monotonic()  # [s] wall clock of the last camera frame
+        self.ready = False            # tf has been there for a control cycle
         self.ended = []               # tasks ended since the last publish (logged after it)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
         self.state_pub = rospy.Publisher("docking_state", DockingState, queue_size=10)
@@ -146,9 +147,17 @@ class DockingNode:
     # ---- camera frames, battery, watchdog ----------------------------------------------------
     def on_frame(self, msg):
         stamp = msg.header.stamp if not msg.header.stamp.is_zero() else rospy.Time.now()
-        active = self.runner.task is not None  # tf only when a goal needs it (waits outside the lock)
-        odom = self.reader.odom_pose(stamp) if active else None
-        tags = self.reader.tags(msg) if active else {}
+        odom, tags = None, {}
+        if self.runner.task is not None:  # tf only when a goal needs it (waits outside the lock)
+            odom = self.reader.odom_pose(stamp)
+            tags, missing = self.reader.tags(msg)
+            if not self.ready:
+                if odom is None or missing:
+                    # before the first cycle only: unanswered, a lockstep simulation sends its
+                    # first frame again, so the run starts the same way however the nodes came up
+                    rospy.loginfo_throttle(5.0, "docking: waiting for tf before the first cycle")
+                    return
+                self.ready = True
         with self.lock:
             self.frame_wall = time.monotonic()
             self.publish(self.runner.frame(stamp.to_sec(), tags, odom), stamp)
@@ -189,7 +198,7 @@ class DockingNode:
             o = task.outcome
             (rospy.loginfo if o.success else rospy.logwarn)(
                 "docking: %s at %s %s: %s (%d retries)", task.kind, task.dock.id,
-                "succeeded" if o.success else "failed, " + o.code, o.message, o.retries)
+                "succeeded" if o.success else "failed", o.message, o.retries)
         self.ended = []
 
     def stop_now(self, cmd):

@@ -59,13 +59,14 @@ class FrameReader:
         return Pose2D(tf.translation.x, tf.translation.y, yaw_from_quaternion((q.x, q.y, q.z, q.w)))
 
     def tags(self, msg):
-        """dict tag id -> TagObservation of an AlvarMarkers message; a tag without tf is left
-        out (warned, throttled)."""
-        out = {}
+        """(dict tag id -> TagObservation, number of tags left out for want of tf (warned,
+        throttled)) of an AlvarMarkers message."""
+        out, missing = {}, 0
         for marker in msg.markers:
             try:
                 out[marker.id] = TagObservation(self.tag_in_camera(marker, msg), marker.confidence == 0)
             except TF_ERRORS as e:
+                missing += 1
                 rospy.logwarn_throttle(2.0, "%s: tag %d: no transform at the marker's stamp: %s"
                                        % (rospy.get_name(), marker.id, e))
-        return out
+        return out, missing
