@@ -291,8 +291,11 @@ def test_every_frame_gets_one_command_idle_running_and_ended():
     cmd = runner.frame(0.3, frame(0.2, 0.0), odom)  # 0.2 m: docked, the task ends
     assert (cmd.state, cmd.linear) == (thesis.DOCKED, 0.0)
     assert task.outcome.success and task.outcome.code == "none" and ended == [task]
-    cmd = runner.frame(0.4, frame(0.2, 0.0), odom)
-    assert cmd.state == IDLE and runner.task is None and ended == [task]
+    cmd = runner.frame(0.4, frame(0.2, 0.0), odom)  # stopped, still saying where it ended
+    assert (cmd.state, cmd.linear, runner.task, ended) == (thesis.DOCKED, 0.0, None, [task])
+    runner.start(tasks("thesis").dock("station"), 0.5)
+    runner.cancel()
+    assert runner.frame(0.6, frame(0.2, 0.0), odom).state == IDLE  # a cancelled goal: idle
 
 
 def test_a_failure_is_an_outcome_with_its_code():
@@ -329,6 +332,6 @@ def test_watchdog_ends_the_goal_only_when_frames_stop():
     runner.frame(1.0, frame(2.0, 0.0), ORIGIN)
     assert runner.watchdog(2.9) is None and task.outcome is None  # 1.9 s: frames still due
     cmd = runner.watchdog(3.0)                                    # 2 s without a frame
-    assert (cmd.state, cmd.linear, cmd.angular) == (IDLE, 0.0, 0.0)
+    assert (cmd.state, cmd.linear, cmd.angular) == (sd.FAILED, 0.0, 0.0)
     assert task.outcome.code == "failed_to_detect_dock" and ended == [task]
     assert runner.watchdog(10.0) is None  # nothing runs any more
