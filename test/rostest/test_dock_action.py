@@ -8,6 +8,7 @@ After every goal, whatever its end, the robot must be stopped: every cmd_vel aft
 zero, the true speed below STOP_SPEED / STOP_TURN_RATE a moment later.
 """
 import math
+import subprocess
 import sys
 import threading
 import time
@@ -257,6 +258,20 @@ class DockActionTest(unittest.TestCase):
         self.assert_stopped()
         self.assertAlmostEqual(self.camera_distance(dock), dock.staging_distance, delta=STAGING_TOL)
         self.assertFalse(self.truth.charging, "still charging")
+
+    def scenario_command(self):
+        """The dock command: a bad id fails with its code, undocking succeeds."""
+        run = subprocess.run(["rosrun", "autocharge", "dock", "--id", "nowhere"], timeout=WAIT,
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.assertEqual(run.returncode, 1, run.stdout)
+        self.assertIn("DOCK_NOT_IN_DB (901)", run.stdout)
+        run = subprocess.run(["rosrun", "autocharge", "dock", "--undock", "--max-time", "30"],
+                             timeout=WAIT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             text=True)
+        self.assertEqual(run.returncode, 0, run.stdout)
+        self.assertIn("undocking", run.stdout)  # the feedback's state names
+        self.assertIn("succeeded, error_code NONE (0)", run.stdout)
+        self.assert_stopped()
 
     def scenario_two_stations(self):
         docks = load_docks(rospy.get_param("~docks_file"))

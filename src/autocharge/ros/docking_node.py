@@ -10,15 +10,18 @@ docks at once at start-up, without a client (the simulated demo).
 
 Every camera frame (an ``ar_pose_marker`` message, autocharge/AlvarMarkers) is answered with
 exactly one ``cmd_vel`` (geometry_msgs/Twist) and one ``docking_state`` (autocharge/DockingState,
-phase = the controller's state; ``idle`` without a goal): the simulation's lockstep waits for
-that answer (autocharge.docking_task.DockingRunner owns the rule). The tag is measured here from
-tf at the frame's stamp as distance_angle does (autocharge.ros.tag_frames, thesis 4.2.1),
-together with base_link's odom pose at that stamp. Charging is read from ``battery_state``
+phase = the controller's state; without a goal the last goal's final state, or ``idle``): the
+simulation's lockstep waits for that answer (autocharge.docking_task.DockingRunner owns the
+rule). Only before the first control cycle is a frame left unanswered, while tf is not there
+yet: a lockstep simulation then sends its first frame again, so a run starts the same way
+however the nodes came up. The tag is measured from tf at the frame's stamp as distance_angle
+does (autocharge.ros.tag_frames, thesis 4.2.1, parameters under ``~measurement/``), together
+with base_link's odom pose at that stamp. Charging is read from ``battery_state``
 (sensor_msgs/BatteryState: CHARGING or FULL = charging), the same topic on the robot.
 
 Zero velocity goes out at once on cancel, on preemption by a new goal, on node shutdown, and as
-the answer to the frame in which a docking fails or ends. Out of lockstep order (a cancel
-between frames), so the lockstep simulation may run one frame ahead after a cancel.
+the answer to the frame in which a docking fails or ends. A cancel between frames is an extra
+cmd_vel out of the lockstep's order: a lockstep simulation may run one frame ahead after it.
 """
 import math
 import os
