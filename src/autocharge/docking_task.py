@@ -138,8 +138,9 @@ class DockingTasks:
 
     def _dock(self, dock_id):
         if dock_id not in self.docks:
-            raise DockNotInDatabase("no dock %r in the database (known: %s)"
-                                    % (dock_id, ", ".join(sorted(self.docks))))
+            what = ("no dock %r in the database" % dock_id if dock_id
+                    else "no dock id, and no docking to undock from")
+            raise DockNotInDatabase("%s (known: %s)" % (what, ", ".join(sorted(self.docks))))
         return self.docks[dock_id]
 
     def dock(self, dock_id, max_time=0.0):

@@ -241,7 +241,7 @@ def test_undock_goal_finds_its_dock():
     task = t.undock("", max_time=12.0)
     assert tuple(task.controller.station) == (1.0, 2.0, 3.0)  # where the docking left it
     assert task.controller.config.undock_time_limit == 12.0
-    with pytest.raises(DockNotInDatabase):
+    with pytest.raises(DockNotInDatabase, match="no docking to undock from"):
         tasks().undock("")  # two docks, none docked at: which one?
 
 

@@ -5,7 +5,8 @@
 
 Prints the goal's feedback when its state changes (and every ``--every`` seconds), then the
 result. Exit status 0 on success, 1 on a failure (the error code is printed), 2 when no action
-server answered. CTRL-C cancels the goal (the robot stops) and exits with 1.
+server answered within 20 s of wall clock. CTRL-C cancels the goal (the robot stops) and exits
+with 1.
 """
 import argparse
 import math
@@ -18,7 +19,7 @@ import rospy
 
 from autocharge.msg import DockAction, DockGoal, DockResult, UndockAction, UndockGoal
 
-SERVER_WAIT = 10.0   # [s] wall clock to wait for the action server
+SERVER_WAIT = 20.0   # [s] wall clock to wait for the action server
 CANCEL_DELAY = 0.3   # [s] wall clock for the cancel to go out before the process ends
 
 
@@ -26,6 +27,16 @@ def code_name(result_type, code):
     """The name of an error_code constant (e.g. FAILED_TO_DETECT_DOCK)."""
     names = [n for n in dir(result_type) if n.isupper() and getattr(result_type, n) == code]
     return names[0] if names else str(code)
+
+
+def wait_for_server(client, timeout):
+    """Wait up to ``timeout`` [s] of wall clock for the action server (actionlib's own timeout
+    runs on ROS time, which a simulation may run faster or hold)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not rospy.is_shutdown():
+        if client.wait_for_server(rospy.Duration(0.05)):
+            return True
+    return False
 
 
 def describe(fb, undock):
@@ -55,7 +66,7 @@ def main(argv=None):
     else:
         name, action, goal = a.server or "dock_robot", DockAction, DockGoal(a.id, a.max_time)
     client = actionlib.SimpleActionClient(name, action)
-    if not client.wait_for_server(rospy.Duration(SERVER_WAIT)):
+    if not wait_for_server(client, SERVER_WAIT):
         print("dock: no action server %s within %.0f s" % (rospy.resolve_name(name), SERVER_WAIT))
         return 2
     last = {"phase": None, "t": -math.inf}
