@@ -94,8 +94,9 @@ class Task:
         self.outcome = None      # type: Optional[Outcome]
 
     def update(self, t, tags, odom_pose):
-        """One cycle: the dock's measurement from this frame's ``tags`` (dict tag id ->
-        TagObservation; empty for a watchdog cycle), its charging state, the controller."""
+        """One cycle at the frame's stamp ``t`` [s]: the dock's measurement from the frame's
+        ``tags`` (dict tag id -> TagObservation), its charging state, the controller, with
+        base_link's odom Pose2D at ``t``."""
         if self.start_time is None:
             self.start_time = t
         self.measurement = self.dock.refined_pose(t, tags, odom_pose)
