@@ -26,7 +26,8 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   python3-nav-msgs ros-sensor-msgs python3-sensor-msgs ros-visualization-msgs \
   python3-visualization-msgs ros-diagnostic-msgs python3-diagnostic-msgs ros-tf2-msgs \
   python3-tf2-msgs python3-rosgraph-msgs ros-rosgraph-msgs liburdfdom-tools \
-  libstd-msgs-dev libgeometry-msgs-dev python3-venv g++ cmake make \
+  libstd-msgs-dev libgeometry-msgs-dev python3-actionlib python3-actionlib-msgs \
+  ros-actionlib-msgs libactionlib-msgs-dev python3-venv g++ cmake make \
   gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
 
 # apt-get needs root: other users go through sudo.

@@ -25,6 +25,9 @@
   <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
   <arg name="dock_id" default="station" doc="the dock to dock on (an id of docks_file)"/>
+  <arg name="dock_on_start" default="true" doc="the docking node docks at dock_id on start-up (the demo); false = it waits for a goal (rosrun autocharge dock --id ...)"/>
+  <arg name="controller" default="thesis" doc="docking controller: thesis (the thesis's two-phase algorithm) or smooth"/>
+  <arg name="camera_image" default="camera/image_raw" doc="image topic the detector reads (a test may put a relay between)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -46,6 +49,10 @@
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
     <arg name="docking_config" value="$(arg docking_config)"/>
+    <arg name="controller" value="$(arg controller)"/>
+    <arg name="docks_file" value="$(arg docks_file)"/>
+    <arg name="dock" value="$(eval dock_id if dock_on_start else '')"/>
+    <arg name="camera_image" value="$(arg camera_image)"/>
   </include>
 
   <node pkg="autocharge" type="dock_monitor" name="dock_monitor" output="screen"
@@ -62,6 +69,7 @@
 
   <arg name="topics" value="/clock /tf /tf_static odom ground_truth/odom ground_truth/contact ground_truth/charging battery_state cmd_vel
               ar_pose_marker distance_angle docking_state dock_result robot_path joint_states
+              dock_robot/feedback dock_robot/result undock_robot/feedback undock_robot/result
               camera/camera_info visualization_marker"/>
   <node if="$(eval record and not record_images)" pkg="rosbag" type="record" name="record"
         args="-O $(arg bag) $(arg topics)"/>

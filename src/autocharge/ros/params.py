@@ -9,21 +9,22 @@ from autocharge.config import ConfigError, describe
 _warned = set()  # unknown parameter names already reported
 
 
-def load(cls, *others, node_name=None, namespace="~"):
+def load(cls, *others, node_name=None, namespace="~", subspaces=()):
     """Read every field of dataclass ``cls`` from ``<namespace><field>`` (falling back to the
     dataclass default), build and validate it, log it once at INFO and return it.
 
     ``others``: the other dataclasses the node reads from the same namespace; a parameter there
     that none of them has (a misspelt key that would silently fall back to a default) is warned
-    of once, with the nearest valid name. A bad value is fatal with a message naming the
-    parameter: the node must not start with it.
+    of once, with the nearest valid name. ``subspaces``: names of sub-namespaces the node reads
+    on their own (e.g. "smooth"), not warned of here. A bad value is fatal with a message naming
+    the parameter: the node must not start with it.
     """
     name = node_name or rospy.get_name()
     values = {}
     for f in dataclasses.fields(cls):
         if rospy.has_param(namespace + f.name):
             values[f.name] = rospy.get_param(namespace + f.name)
-    warn_unknown((cls,) + others, namespace, name)
+    warn_unknown((cls,) + others, namespace, name, subspaces)
     try:
         cfg = cls(**values)
     except (ConfigError, TypeError, ValueError) as e:
@@ -45,10 +46,12 @@ def unknown_names(given, classes):
     return out
 
 
-def warn_unknown(classes, namespace="~", node_name=None):
-    """Warn (once each) of the parameters under ``namespace`` that no field of ``classes`` has."""
+def warn_unknown(classes, namespace="~", node_name=None, subspaces=()):
+    """Warn (once each) of the parameters under ``namespace`` that no field of ``classes`` has
+    (those under the sub-namespaces ``subspaces`` aside)."""
     prefix = rospy.resolve_name(namespace).rstrip("/") + "/"
-    given = [p[len(prefix):] for p in rospy.get_param_names() if p.startswith(prefix)]
+    given = [p[len(prefix):] for p in rospy.get_param_names() if p.startswith(prefix)
+             and p[len(prefix):].split("/")[0] not in subspaces]
     for n, close in unknown_names(given, classes):
         if (prefix, n) in _warned:
             continue
