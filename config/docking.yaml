@@ -43,8 +43,9 @@ time_limit: 120.0
 # --- the node ---
 # which controller docks: "thesis" (the keys above, autocharge.docking) or "smooth" (the keys
 # of config/docking_smooth.yaml under smooth/, autocharge.smooth_docking). The launch files'
-# `controller` arg sets it. Default thesis.
-controller: thesis
+# `controller` arg sets it; smooth charges from the whole envelope (README's benchmark).
+# Default smooth.
+controller: smooth
 # [s] no camera frame (ar_pose_marker) this long, in sim time and wall clock, during a goal:
 # the goal fails (failed_to_detect_dock) and the robot is stopped. Default 2.0.
 frame_timeout: 2.0

@@ -17,7 +17,7 @@
        doc="the camera's optical frame (z forward) the detector expresses tag poses in"/>
   <arg name="motor_controller_config" default="$(find autocharge)/config/motor_controller.yaml"
        doc="YAML of the PI controller: kp, ki, deadband_pwm (the thesis's motors start at 190)"/>
-  <arg name="controller" default="thesis" doc="docking controller: thesis (the thesis's two-phase algorithm) or smooth"/>
+  <arg name="controller" default="smooth" doc="docking controller: smooth (the default: charges from the whole envelope) or thesis (the thesis's two-phase algorithm)"/>
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
   <arg name="dock" default="" doc="dock id to dock at as soon as the robot starts; empty = wait for a dock_robot goal"/>
 

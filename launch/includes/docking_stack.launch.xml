@@ -12,7 +12,7 @@
   <arg name="cmd_vel" default="cmd_vel" doc="geometry_msgs/Twist topic the docking node commands"/>
   <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
   <arg name="smooth_config" default="$(find autocharge)/config/docking_smooth.yaml" doc="parameters of the smooth controller (YAML)"/>
-  <arg name="controller" default="thesis" doc="docking controller: thesis (the thesis's two-phase algorithm) or smooth"/>
+  <arg name="controller" default="smooth" doc="docking controller: smooth (the default: charges from the whole envelope) or thesis (the thesis's two-phase algorithm)"/>
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
   <arg name="dock" default="" doc="dock id to dock at as soon as the node starts; empty = wait for a dock_robot goal"/>
   <arg name="ar_pose_marker" default="ar_pose_marker" doc="AlvarMarkers topic the docking node takes its camera frames from"/>

@@ -59,7 +59,7 @@ CHARGING_STATES = (BatteryState.POWER_SUPPLY_STATUS_CHARGING, BatteryState.POWER
 
 @dataclass
 class DockingNodeConfig:
-    controller: str = "thesis"          # docking core: thesis or smooth
+    controller: str = "smooth"          # docking core: smooth or thesis
     docks_file: str = ""                # dock database YAML; "" = the package's config/docks.yaml
     dock_on_start: str = ""             # dock id to dock at on start-up; "" = wait for a goal
     frame_timeout: float = 2.0          # [s] no camera frame this long: the goal fails, stopped
