@@ -26,6 +26,8 @@ catkin_install_python(PROGRAMS
   scripts/dock
   scripts/dock_monitor
   scripts/docking
+  scripts/image_compressor
+  scripts/image_decompressor
   scripts/make_tag
   scripts/motor_controller
   scripts/odometry

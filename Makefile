@@ -29,6 +29,8 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   libstd-msgs-dev libgeometry-msgs-dev python3-actionlib python3-actionlib-msgs \
   ros-actionlib-msgs libactionlib-msgs-dev python3-venv g++ cmake make \
   gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
+# rviz, Mesa's software GL and Xvfb: the replay test opens rviz on a virtual display
+APT_PACKAGES += rviz libgl1-mesa-dri xvfb python3-xlib python3-std-srvs ros-std-srvs
 
 # apt-get needs root: other users go through sudo.
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
@@ -45,7 +47,6 @@ help:
 	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=200; results in out/bench/)"
 	@echo "make firmware  build the Arduino UNO firmware and its simavr bench"
 	@echo "make upload PORT=/dev/ttyUSB0  flash the firmware with avrdude"
-	@echo "make rviz   install rviz (large; not needed for demo or test)"
 
 setup: apt venv ws
 
@@ -110,8 +111,7 @@ test-integration: setup
 test-rostest: setup firmware
 	@$(ENV) bash test/rostest/run_all.sh
 
-rviz: apt
-	$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends rviz
+rviz: apt  # rviz is part of the set-up now (the replay test uses it)
 
 clean:
 	rm -rf $(BUILD) $(OUT)

@@ -18,8 +18,9 @@ max_ticks: 100
 slip_variance: 0.001
 # Frame of the integrated pose (header.frame_id of odom). Default odom.
 odom_frame: odom
-# Frame of the robot body (child_frame_id of odom). Default base_link.
-base_frame: base_link
+# Frame the odometry moves (child_frame_id of odom): REP 120's base_footprint, the root of
+# urdf/robot.urdf (base_link projected onto the floor). Default base_footprint.
+base_frame: base_footprint
 # Broadcast tf odom_frame -> base_frame (false when another node, e.g. a filter, does it).
 # Default true.
 publish_tf: true

@@ -51,8 +51,9 @@ cmd_timeout: 0.5
 odometry_source: world
 # frame of odom and parent of the odom tf. Default odom.
 odometry_frame: odom
-# robot frame, child of odom and of ground_truth/odom. Default base_link.
-robot_base_frame: base_link
+# robot frame, child of odom (a frame of the robot URDF; REP 120: base_footprint, its root, on
+# the floor below base_link). ground_truth/odom is always base_link's. Default base_footprint.
+robot_base_frame: base_footprint
 # fixed world frame (ground_truth/odom, static tf parent). Default world.
 world_frame: world
 

@@ -11,6 +11,7 @@
   <arg name="record" default="false" doc="record a bag of the run"/>
   <arg name="bag" default="$(optenv HOME /tmp)/autocharge_sim_docking.bag" doc="bag file written when record:=true"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim second at 640x480)"/>
+  <arg name="record_compressed" default="true" doc="record the camera as camera/image_raw/compressed (JPEG in image_transport's format, about 0.1 MB per sim second; replay.launch shows it)"/>
   <arg name="lockstep" default="true" doc="sim time waits for the pipeline's answer to each camera frame (load-independent results)"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
   <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
@@ -67,12 +68,19 @@
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find autocharge)/rviz/docking.rviz"/>
 
+  <node if="$(eval record and record_compressed)" pkg="autocharge" type="image_compressor"
+        name="image_compressor">
+    <rosparam command="load" file="$(find autocharge)/config/image_compressor.yaml"/>
+    <remap from="in" to="camera/image_raw"/>
+    <remap from="out" to="camera/image_raw/compressed"/>
+  </node>
+
   <arg name="topics" value="/clock /tf /tf_static odom ground_truth/odom ground_truth/contact ground_truth/charging battery_state cmd_vel
               ar_pose_marker distance_angle docking_state dock_result robot_path joint_states
               dock_robot/feedback dock_robot/result undock_robot/feedback undock_robot/result
               camera/camera_info visualization_marker"/>
-  <node if="$(eval record and not record_images)" pkg="rosbag" type="record" name="record"
-        args="-O $(arg bag) $(arg topics)"/>
-  <node if="$(eval record and record_images)" pkg="rosbag" type="record" name="record"
-        args="-O $(arg bag) $(arg topics) camera/image_raw"/>
+  <arg name="camera_topics" value="$(eval ('camera/image_raw/compressed ' if record_compressed else '')
+                                         + ('camera/image_raw' if record_images else ''))"/>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-O $(arg bag) $(arg topics) $(arg camera_topics)"/>
 </launch>

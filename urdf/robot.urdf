@@ -2,6 +2,9 @@
 <!-- The docking robot (thesis 4.1.1): a small 2WD kit robot, chassis box, two driven wheels at
      the front, an idle caster sphere at the rear, and a camera on a short mast at the front.
 
+     Frames (REP 120): the root base_footprint is base_link projected onto the floor; it has no
+     mass, as KDL (robot_state_publisher) wants of a root, and odometry moves it (odom ->
+     base_footprint). The simulation loads the robot from base_link down.
      Dimensions [m] (base_link = middle of the wheel axle, at axle height; x forward, y left, z up):
        wheels      diameter 0.065, width 0.026, separation 0.140 (centre to centre)
        chassis     box 0.20 x 0.10 x 0.05, spans x -0.15 .. +0.05, z -0.0175 .. +0.0325
@@ -17,7 +20,15 @@
   <material name="caster_grey"><color rgba="0.6 0.6 0.6 1"/></material>
   <material name="camera_dark"><color rgba="0.2 0.2 0.2 1"/></material>
 
-  <!-- Root link carries the chassis and the camera mast (0.80 kg, box 0.20 x 0.10 x 0.05). -->
+  <link name="base_footprint"/>
+  <!-- base_link at axle height: the wheel radius above the floor -->
+  <joint name="base_footprint_joint" type="fixed">
+    <parent link="base_footprint"/>
+    <child link="base_link"/>
+    <origin xyz="0 0 0.0325" rpy="0 0 0"/>
+  </joint>
+
+  <!-- base_link carries the chassis and the camera mast (0.80 kg, box 0.20 x 0.10 x 0.05). -->
   <link name="base_link">
     <inertial>
       <origin xyz="-0.05 0 0.0075" rpy="0 0 0"/>

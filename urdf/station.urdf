@@ -16,7 +16,16 @@
   <material name="station_grey"><color rgba="0.55 0.55 0.58 1"/></material>
   <material name="wall_beige"><color rgba="0.85 0.82 0.74 1"/></material>
 
-  <link name="station">
+  <!-- Root frame without mass (REP 120's base_footprint pattern: KDL takes no inertia on a
+       root); the station box is the fixed child station_body. -->
+  <link name="station"/>
+  <joint name="station_body_joint" type="fixed">
+    <parent link="station"/>
+    <child link="station_body"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+
+  <link name="station_body">
     <inertial>
       <origin xyz="-0.02 0 0.15" rpy="0 0 0"/>
       <mass value="2.0"/>

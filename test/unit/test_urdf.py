@@ -36,11 +36,36 @@ def test_check_urdf_passes(urdf):
     assert "Successfully Parsed XML" in out.stdout
 
 
+def root_link(root):
+    children = {j.find("child").get("link") for j in root.iter("joint")}
+    roots = [link for link in root.iter("link") if link.get("name") not in children]
+    assert len(roots) == 1
+    return roots[0]
+
+
 @pytest.mark.parametrize("urdf", URDFS, ids=os.path.basename)
-def test_every_link_has_a_positive_mass(urdf):
-    for link in ET.parse(urdf).getroot().iter("link"):
-        mass = link.find("inertial/mass")
-        assert mass is not None and float(mass.get("value")) > 0, link.get("name")
+def test_every_link_but_the_root_has_a_positive_mass(urdf):
+    root = ET.parse(urdf).getroot()
+    top = root_link(root)
+    # KDL (robot_state_publisher) warns of a root link with an inertia: REP 120's footprint
+    assert top.find("inertial") is None, top.get("name")
+    for link in root.iter("link"):
+        if link is not top:
+            mass = link.find("inertial/mass")
+            assert mass is not None and float(mass.get("value")) > 0, link.get("name")
+
+
+def test_roots_are_base_footprint_and_station():
+    robot = ET.parse(os.path.join(URDF_DIR, "robot.urdf")).getroot()
+    station = ET.parse(os.path.join(URDF_DIR, "station.urdf")).getroot()
+    assert root_link(robot).get("name") == "base_footprint"
+    assert root_link(station).get("name") == "station"
+    j, footprint = joint(robot, "base_footprint_joint")
+    assert (j.get("type"), j.find("parent").get("link"), j.find("child").get("link")) == \
+        ("fixed", "base_footprint", "base_link")
+    radius = float(robot.find("link[@name='left_wheel']/visual/geometry/cylinder").get("radius"))
+    # base_link at axle height, straight above the footprint
+    assert footprint == pytest.approx(g.transform((0, 0, radius), (0, 0, 0, 1)), abs=TOL)
 
 
 def test_robot_frames():
@@ -60,9 +85,9 @@ def test_robot_frames():
 def test_tag_centre_is_at_the_camera_height_and_faces_out():
     robot = ET.parse(os.path.join(URDF_DIR, "robot.urdf")).getroot()
     station = ET.parse(os.path.join(URDF_DIR, "station.urdf")).getroot()
-    radius = float(robot.find("link[@name='left_wheel']/visual/geometry/cylinder").get("radius"))
+    _, footprint = joint(robot, "base_footprint_joint")
     _, camera = joint(robot, "camera_joint")
-    camera_height = radius + camera[2, 3]  # base_link sits at axle height
+    camera_height = (footprint @ camera)[2, 3]  # above the floor
     _, tag = joint(station, "tag_joint")
     assert tag[2, 3] == pytest.approx(camera_height, abs=TOL)
     assert camera_height == pytest.approx(0.12, abs=TOL)

@@ -9,7 +9,8 @@ frames nobody subscribes to are not waited for.
 
 Subscribes  cmd_vel (geometry_msgs/Twist): linear.x [m/s], angular.z [rad/s]
 Publishes   /clock (rosgraph_msgs/Clock) at ~update_rate and at every camera frame
-            odom (nav_msgs/Odometry) ~odometry_frame -> ~robot_base_frame, twist in the child
+            odom (nav_msgs/Odometry) ~odometry_frame -> ~robot_base_frame (REP 120's
+            base_footprint, the URDF's root), twist in the child
             tf ~odometry_frame -> ~robot_base_frame; tf_static world -> station, world -> odom
             joint_states (sensor_msgs/JointState) wheel angles [rad] and speeds [rad/s]
             ground_truth/odom (nav_msgs/Odometry) world -> base_link
@@ -61,7 +62,7 @@ class BridgeConfig(WorldConfig):
     camera_rate: float = 10.0           # [Hz] camera frames (sim time)
     odometry_source: str = "world"      # "world" (true pose) or "encoder" (wheel integration)
     odometry_frame: str = "odom"
-    robot_base_frame: str = "base_link"
+    robot_base_frame: str = "base_footprint"  # child of odom: a frame of the robot URDF
     world_frame: str = "world"
     camera_frame: str = "camera_link_optical"  # frame_id of the images
     battery_rate: float = 2.0           # [Hz] battery_state and ground_truth/charging (sim time)
@@ -144,6 +145,12 @@ class BridgeNode:
     def __init__(self):
         self.cfg = cfg = params.load(BridgeConfig)
         self.world = World(cfg)
+        try:
+            self.world.frame_in_base(cfg.robot_base_frame)
+        except KeyError:
+            self.world.close()
+            raise ConfigError("parameter robot_base_frame=%r is not a frame of %s"
+                              % (cfg.robot_base_frame, cfg.robot_urdf))
         sep, diameter = self.world.urdf_wheel_geometry()
         if (abs(sep - cfg.wheel_separation) > GEOMETRY_MISMATCH
                 or abs(diameter - cfg.wheel_diameter) > GEOMETRY_MISMATCH):
@@ -392,12 +399,16 @@ class BridgeNode:
             odom_lin, odom_ang = (v, 0.0, 0.0), (0.0, 0.0, w)
         else:
             odom_pose, odom_lin, odom_ang = pose, lin, ang
+        # odom's child below base_link (the twist is base_link's: the same axes, and the
+        # footprint's origin only differs by the roll and pitch rates times the axle height)
+        odom_pose = odom_pose @ world.frame_in_base(cfg.robot_base_frame)
         self.tf_pub.publish(TFMessage([self._tf(t, cfg.odometry_frame, cfg.robot_base_frame,
                                                 odom_pose)]))
-        self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, odom_pose, odom_lin,
-                                             odom_ang, self._covariance))
+        self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, cfg.robot_base_frame,
+                                             odom_pose, odom_lin, odom_ang, self._covariance))
         if truth:
-            self.truth_pub.publish(self._odometry(stamp, cfg.world_frame, pose, lin, ang, [0.0] * 36))
+            self.truth_pub.publish(self._odometry(stamp, cfg.world_frame, "base_link", pose, lin,
+                                                  ang, [0.0] * 36))
         js = JointState(name=["left_wheel_joint", "right_wheel_joint"], position=[ql, qr],
                         velocity=[wl, wr])
         js.header.stamp = stamp
@@ -410,11 +421,12 @@ class BridgeNode:
             self._contact, self._contact_sent = contact, True
             self.contact_pub.publish(Bool(data=contact))
 
-    def _odometry(self, stamp, frame, pose, lin, ang, covariance):
+    @staticmethod
+    def _odometry(stamp, frame, child, pose, lin, ang, covariance):
         msg = Odometry()
         msg.header.stamp = stamp
         msg.header.frame_id = frame
-        msg.child_frame_id = self.cfg.robot_base_frame
+        msg.child_frame_id = child
         msg.pose.pose = matrix_to_pose(pose)
         msg.pose.covariance = covariance
         msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = lin

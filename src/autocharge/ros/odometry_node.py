@@ -30,7 +30,7 @@ class OdometryNodeConfig(OdometryConfig):
     # The firmware's wheel_encoder period (firmware/README.md), not the jittery arrival interval.
     tick_period: float = 0.1
     odom_frame: str = "odom"
-    base_frame: str = "base_link"
+    base_frame: str = "base_footprint"  # REP 120: the URDF's root, base_link on the floor
     publish_tf: bool = True
 
     def __post_init__(self):

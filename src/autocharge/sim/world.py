@@ -213,12 +213,14 @@ class World:
                               baseOrientation=geometry.quaternion_from_yaw(dock.yaw),
                               physicsClientId=c)
         # base_link at axle height: the wheels (and the caster) just touch the floor
-        self.robot = p.loadURDF(cfg.robot_urdf, basePosition=[cfg.start_x, cfg.start_y,
-                                                              self.radius],
+        self.robot = p.loadURDF(self._robot_from_base_link(mesh_dir),
+                                basePosition=[cfg.start_x, cfg.start_y, self.radius],
                                 baseOrientation=geometry.quaternion_from_yaw(cfg.start_yaw),
                                 flags=p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER,
                                 physicsClientId=c)
         self._links = {"base_link": -1}
+        if self.footprint is not None:
+            self._links[self.footprint[0]] = None  # not a pybullet link: see link_pose
         self._joints = {}
         for j in range(p.getNumJoints(self.robot, physicsClientId=c)):
             info = p.getJointInfo(self.robot, j, physicsClientId=c)
@@ -254,6 +256,37 @@ class World:
         self.odometry = WheelOdometry(cfg.wheel_separation, self.radius)
         self.odometry.update(*self.wheel_states()[0])
 
+    def _robot_from_base_link(self, mesh_dir):
+        """Path of the robot URDF as pybullet loads it. A root link without mass (REP 120's
+        base_footprint, for KDL) is dropped with its fixed joint, so base_link is pybullet's
+        base: pybullet would give a link without inertia 1 kg. Sets ``footprint`` to (name,
+        T_base_footprint 4x4), or None when the root has a mass (the file is used as it is)."""
+        path = self.cfg.robot_urdf
+        tree = ET.parse(path)
+        robot = tree.getroot()
+        children = {j.find("child").get("link") for j in robot.iter("joint")}
+        root = next(link for link in robot.iter("link") if link.get("name") not in children)
+        self.footprint = None
+        if root.find("inertial") is not None:
+            return path
+        joints = [j for j in robot.findall("joint")
+                  if j.find("parent").get("link") == root.get("name")]
+        if len(joints) != 1 or joints[0].get("type") != "fixed" or \
+                joints[0].find("child").get("link") != "base_link":
+            raise ConfigError("robot URDF %s: the massless root %s must hold base_link by one "
+                              "fixed joint" % (path, root.get("name")))
+        origin = joints[0].find("origin")
+        origin = origin.attrib if origin is not None else {}
+        xyz = [float(v) for v in origin.get("xyz", "0 0 0").split()]
+        rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()]
+        t_footprint_base = geometry.transform(xyz, geometry.quaternion_from_euler(*rpy))
+        self.footprint = (root.get("name"), geometry.invert(t_footprint_base))
+        robot.remove(root)
+        robot.remove(joints[0])
+        out = os.path.join(mesh_dir, "robot_from_base_link.urdf")
+        tree.write(out)
+        return out
+
     def _station_with_tag(self, mesh_dir, dock):
         """station.urdf with its tag link drawn from a freshly written mesh of the dock's
         dictionary, id and size (absolute path: pybullet cannot resolve package://)."""
@@ -267,6 +300,12 @@ class World:
                 for mesh in link.iter("mesh"):
                     mesh.set("filename", obj)
                     found = True
+            if link.find("inertial") is None:  # the massless root: pybullet would warn and
+                # take 1 kg; the station is a fixed base, so mass 0 says the same
+                inertial = ET.SubElement(link, "inertial")
+                ET.SubElement(inertial, "mass", value="0")
+                ET.SubElement(inertial, "inertia", ixx="0", ixy="0", ixz="0", iyy="0", iyz="0",
+                              izz="0")
         if not found:
             raise ConfigError("station URDF %s has no mesh in link %r"
                               % (cfg.station_urdf, TAG_LINK))
@@ -343,12 +382,18 @@ class World:
         return (s[0][0], s[1][0]), (s[0][1], s[1][1])
 
     def link_pose(self, name):
-        """T_world_link (4x4) of a robot link's URDF frame."""
+        """T_world_link (4x4) of a robot link's URDF frame, base_footprint's too."""
+        if self._links[name] is None:
+            return self.base_pose() @ self.footprint[1]
         if self._links[name] == -1:
             return self.base_pose()
         s = p.getLinkState(self.robot, self._links[name], computeForwardKinematics=True,
                            physicsClientId=self._client)
         return geometry.transform(s[4], s[5])
+
+    def frame_in_base(self, name):
+        """T_base_frame (4x4) of a robot link's URDF frame (or base_footprint) in base_link."""
+        return geometry.invert(self.base_pose()) @ self.link_pose(name)
 
     def camera_pose(self):
         """T_world_optical (4x4) of camera_link_optical (z forward, x right, y down)."""
