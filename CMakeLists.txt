@@ -2,23 +2,23 @@ cmake_minimum_required(VERSION 3.0.2)
 project(autocharge)
 
 find_package(catkin REQUIRED COMPONENTS
-  message_generation std_msgs geometry_msgs actionlib_msgs)
+  actionlib_msgs geometry_msgs message_generation std_msgs)
 
 catkin_python_setup()
 
 add_message_files(FILES
-  DistanceAngle.msg
   AlvarMarker.msg
   AlvarMarkers.msg
+  DistanceAngle.msg
   DockingState.msg
 )
 add_action_files(FILES
   Dock.action
   Undock.action
 )
-generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
+generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
 
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs actionlib_msgs)
+catkin_package(CATKIN_DEPENDS actionlib_msgs geometry_msgs message_runtime std_msgs)
 
 catkin_install_python(PROGRAMS
   scripts/benchmark

@@ -31,6 +31,9 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
 # rviz, Mesa's software GL and Xvfb: the replay test opens rviz on a virtual display
 APT_PACKAGES += rviz libgl1-mesa-dri xvfb python3-xlib python3-std-srvs ros-std-srvs
+# Debian's OpenCV (4.6, the rosdep key python3-opencv's): test/unit/test_opencv_legacy.py
+# runs the tag code on it, outside the venv
+APT_PACKAGES += python3-opencv
 
 # apt-get needs root: other users go through sudo.
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)

@@ -35,12 +35,34 @@
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- pybullet and rosbags have no rosdep keys: they come from PyPI (requirements.txt). -->
+  <exec_depend>roslaunch</exec_depend>  <!-- run_demo and benchmark start launches -->
+  <exec_depend>genpy</exec_depend>      <!-- serial_bridge: rosserial's message classes -->
+  <exec_depend>roslib</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- from PyPI through rosdep's pip keys (make setup pins them: requirements.txt) -->
+  <exec_depend>python3-pybullet-pip</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- python3-opencv is Debian 12's OpenCV 4.6, without cv2.aruco.ArucoDetector:
+       autocharge.tag_image takes cv2.aruco's older API there (make setup's venv pins
+       opencv-python-headless, on the newer one) -->
+  <!-- the firmware (make firmware, make upload). Not declared, having no rosdep key that
+       resolves on Debian 12: arduino-core-avr (the Arduino core; rosdep's arduino-core is a
+       package Debian 12 lacks), and for the tests simavr, libsimavr-dev, libelf-dev -->
+  <exec_depend>gcc-avr</exec_depend>
+  <exec_depend>avr-libc</exec_depend>
+  <exec_depend>avrdude</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>liburdfdom-tools</test_depend>
+  <test_depend>rosservice</test_depend>
+  <test_depend>std_srvs</test_depend>
+  <!-- the replay test: rviz on a virtual display, screenshots through Xlib -->
+  <test_depend>xvfb</test_depend>
+  <test_depend>python3-xlib</test_depend>
 
   <export/>
 </package>

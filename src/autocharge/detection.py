@@ -346,7 +346,7 @@ class TagDetector:
 
     def __init__(self, config=None):
         self.config = config if config is not None else DetectorConfig()
-        params = cv2.aruco.DetectorParameters()
+        params = tag_image.detector_parameters()
         if self.config.corner_refinement == "subpix":
             params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
         params.maxErroneousBitsInBorderRate = self.config.max_border_error_rate
@@ -361,7 +361,7 @@ class TagDetector:
         params.adaptiveThreshWinSizeMin = 5
         params.adaptiveThreshWinSizeMax = 15
         params.adaptiveThreshWinSizeStep = 10
-        self._aruco = cv2.aruco.ArucoDetector(tag_image.dictionary(self.config.dictionary), params)
+        self._find_markers = tag_image.marker_finder(self.config.dictionary, params)
         self._object = tag_image.tag_corners(self.config.marker_size).astype(np.float64)
         self._cells = tag_image.cells(self.config.dictionary)
         self._tracks = {}      # id -> (t [s], T_fixed_tag 4x4) of the last confident pose
@@ -379,7 +379,7 @@ class TagDetector:
         cfg = self.config
         gray = to_gray(image, color)
         k, d = camera_model(K, D)
-        corners, ids, _ = self._aruco.detectMarkers(gray)
+        corners, ids, _ = self._find_markers(gray)
         if ids is None or len(ids) == 0:
             return []
         fixed_cam = np.eye(4) if T_fixed_camera is None else np.asarray(T_fixed_camera, float)

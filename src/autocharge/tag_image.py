@@ -23,6 +23,32 @@ def dictionary(name):
     return cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, name))
 
 
+def detector_parameters():
+    """Fresh cv2.aruco detector parameters on either API: OpenCV < 4.7 (Debian 12's
+    python3-opencv is 4.6) makes them with DetectorParameters_create (its constructor gives an
+    object that crashes when used), 4.7 and later construct them."""
+    create = getattr(cv2.aruco, "DetectorParameters_create", None)
+    if create is None:
+        return cv2.aruco.DetectorParameters()
+    params = create()
+    # OpenCV < 4.7 keeps only the bigger of two outlines this close (a share of the perimeter):
+    # the white margin's, one cell outside the black square, and the tag is lost (4.7 and later
+    # decode both). At 0.025 a 1-cell margin is far enough; the default is 0.05.
+    params.minMarkerDistanceRate = 0.025
+    return params
+
+
+def marker_finder(name, params=None):
+    """Function gray image -> (corners, ids, rejected) of cv2.aruco's marker detection in
+    dictionary ``name``: cv2.aruco.ArucoDetector (OpenCV >= 4.7), else the older
+    cv2.aruco.detectMarkers, with the same results."""
+    d = dictionary(name)
+    params = params if params is not None else detector_parameters()
+    if hasattr(cv2.aruco, "ArucoDetector"):
+        return cv2.aruco.ArucoDetector(d, params).detectMarkers
+    return lambda gray: cv2.aruco.detectMarkers(gray, d, parameters=params)
+
+
 def cells(name):
     """Cells across the black square (marker bits + the 1-cell black border)."""
     return dictionary(name).markerSize + 2
@@ -35,7 +61,8 @@ def tag_bitmap(name=DEFAULT_DICTIONARY, marker_id=DEFAULT_ID, cell_px=32, margin
     if not 0 <= marker_id < d.bytesList.shape[0]:
         raise ValueError("id %d not in %s (0..%d)" % (marker_id, name, d.bytesList.shape[0] - 1))
     side = cells(name) * cell_px
-    img = cv2.aruco.generateImageMarker(d, marker_id, side, borderBits=1)
+    draw = getattr(cv2.aruco, "generateImageMarker", None) or cv2.aruco.drawMarker  # < 4.7
+    img = draw(d, marker_id, side, borderBits=1)
     m = margin_cells * cell_px
     return cv2.copyMakeBorder(img, m, m, m, m, cv2.BORDER_CONSTANT, value=255), side
 
