@@ -41,3 +41,27 @@ catkin_install_python(PROGRAMS
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY action config launch msg rviz urdf
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# the firmware's sources and Makefiles, to build and flash from the install space (make -C)
+install(DIRECTORY firmware
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
+  PATTERN "build" EXCLUDE)
+
+# catkin_make run_tests: every rostest, the pytest tiers (JUnit XML into the test results
+# directory, as rostest writes it) and roslaunch-check of every launch file; catkin_test_results
+# reports them.
+if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
+  find_package(rostest REQUIRED)
+  roslaunch_add_file_check(launch)
+  file(GLOB _rostests RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/test/rostest/*.test)
+  list(SORT _rostests)
+  foreach(_test ${_rostests})
+    add_rostest(${_test})
+  endforeach()
+  foreach(_tier unit sim integration)
+    set(_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-${_tier}.xml)
+    catkin_run_tests_target(pytest ${_tier} pytest-${_tier}.xml
+      COMMAND "${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --junit-xml=${_xml} test/${_tier}"
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endforeach()
+endif()

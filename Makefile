@@ -29,8 +29,10 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   libstd-msgs-dev libgeometry-msgs-dev python3-actionlib python3-actionlib-msgs \
   ros-actionlib-msgs libactionlib-msgs-dev python3-venv g++ cmake make \
   gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
-# rviz, Mesa's software GL and Xvfb: the replay test opens rviz on a virtual display
-APT_PACKAGES += rviz libgl1-mesa-dri xvfb python3-xlib python3-std-srvs ros-std-srvs
+# add_rostest's CMake (catkin_make run_tests); rviz, Mesa's software GL and Xvfb: the replay
+# test opens rviz on a virtual display
+APT_PACKAGES += librostest-dev rviz libgl1-mesa-dri xvfb python3-xlib python3-std-srvs \
+  ros-std-srvs
 # Debian's OpenCV (4.6, the rosdep key python3-opencv's): test/unit/test_opencv_legacy.py
 # runs the tag code on it, outside the venv
 APT_PACKAGES += python3-opencv
@@ -44,7 +46,7 @@ ENV := source $(BUILD)/env.sh && export ROS_HOME="$(OUT)/ros" PYTHONDONTWRITEBYT
 .PHONY: env setup apt venv ws demo test test-unit test-sim test-rostest test-integration bench firmware upload rviz clean help
 help:
 	@echo "make demo   set up, then dock once in the headless simulation (results in out/demo/)"
-	@echo "make test   set up, then run every test (unit, simulation, rostest)"
+	@echo "make test   set up, then every test (unit, simulation, rostest, integration) by catkin_make run_tests"
 	@echo "make setup  only the set-up: apt packages, venv, catkin workspace"
 	@echo "make -s env set up, then print the file to source for a shell with ROS and the venv"
 	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=200; results in out/bench/)"
@@ -81,7 +83,7 @@ $(STAMP)/ws: CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg action/*.a
 	@mkdir -p $(WS)/src
 	@rm -f $@
 	@ln -sfn $(ROOT) $(WS)/src/autocharge
-	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(VENV)/bin/python -DCATKIN_ENABLE_TESTING=OFF > $(WS)/catkin_make.log 2>&1 \
+	cd $(WS) && catkin_make -DPYTHON_EXECUTABLE=$(VENV)/bin/python -DCATKIN_ENABLE_TESTING=ON > $(WS)/catkin_make.log 2>&1 \
 	  || { tail -40 $(WS)/catkin_make.log; exit 1; }
 	@printf 'source "%s/devel/setup.bash"\nexport PATH="%s/bin:$$PATH"\n' "$(WS)" "$(VENV)" > $(BUILD)/env.sh
 	@touch $@
@@ -90,7 +92,15 @@ demo: setup
 	@mkdir -p $(OUT)
 	@$(ENV) python scripts/run_demo --out $(OUT)/demo
 
-test: setup firmware test-unit test-sim test-rostest test-integration
+# catkin's own runner, as on a ROS CI: `catkin_make run_tests` runs what CMakeLists.txt
+# registers (every rostest, the pytest tiers, roslaunch-check), one at a time; then
+# catkin_test_results lists the failures and test/catkin_summary.py ends with one line
+# "tests: N passed, N failed, N skipped".
+TEST_RESULTS := $(WS)/build/test_results
+test: setup firmware
+	@rm -rf $(TEST_RESULTS)/autocharge
+	@$(ENV) cd $(WS) && catkin_make run_tests -j1
+	@$(ENV) catkin_test_results $(TEST_RESULTS); python test/catkin_summary.py $(TEST_RESULTS)
 
 bench: setup
 	@$(ENV) python scripts/benchmark --out $(OUT)/bench $(BENCH_ARGS)
