@@ -11,6 +11,7 @@ Frames: the dock's station frame of ``autocharge.docks`` (floor below the tag ce
 tag's outward normal, z up); robot poses are base_link's Pose2D in that frame, odometry poses
 base_link's Pose2D in odom. Time ``t`` [s] is on the clock of the camera stamps.
 """
+import bisect
 import dataclasses
 import math
 from typing import NamedTuple, Optional
@@ -25,24 +26,37 @@ from autocharge.smooth_docking import TagMeasurement
 
 
 class ChargingSignal:
-    """The charger's state from the battery state: ``update(t, charging)`` per message,
-    ``state(t)`` -> True / False, or None while no message ever came (no charging signal on
-    this robot: a docking then ends docked, unconfirmed)."""
+    """The charger's state from the battery state: ``update(t, charging)`` per message with its
+    stamp [s], ``state(t)`` -> True / False at sim time t [s], or None while no message ever
+    came (no charging signal on this robot: a docking then ends docked, unconfirmed). The state
+    at t is the last message stamped at or before t, so a frame is judged with the charging of
+    its own time, whatever order the messages arrive in (a simulation's lockstep repeats)."""
+
+    HISTORY = 64  # messages kept
 
     def __init__(self, timeout=3.0):
         self.timeout = check("battery_timeout", timeout, 0.0, low_open=True)  # [s]
-        self.time = None       # [s] when the last message came
-        self.charging = False  # its state
+        self.history = []      # [(stamp [s], charging)], in stamp order
+
+    @property
+    def time(self):
+        """[s] stamp of the newest message, None without any."""
+        return self.history[-1][0] if self.history else None
 
     def update(self, t, charging):
-        self.time, self.charging = t, bool(charging)
+        bisect.insort(self.history, (float(t), bool(charging)))
+        del self.history[:-self.HISTORY]
 
     def state(self, t):
-        """True while charging; False when not, or when the last message is older than
+        """True while charging; False when not, or when the message valid at t is older than
         ``timeout`` [s] (a lost signal confirms nothing); None without any message."""
-        if self.time is None:
+        if not self.history:
             return None
-        return self.charging and t - self.time <= self.timeout
+        i = bisect.bisect_right(self.history, (float(t), True))
+        if i == 0:
+            return False
+        stamp, charging = self.history[i - 1]
+        return charging and t - stamp <= self.timeout
 
 
 class TagObservation(NamedTuple):

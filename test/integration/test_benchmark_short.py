@@ -12,10 +12,13 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BENCHMARK = os.path.join(ROOT, "scripts", "benchmark")
 ATTEMPTS = 3
-# what does not depend on the wall clock: must be equal to the last digit
-DETERMINISTIC = ("result", "lateral_error", "heading_error", "distance_error", "time",
-                 "path_length", "min_clearance", "frames", "frames_missed", "start", "pad_along",
-                 "pad_across", "phase")
+# what does not depend on the wall clock: equal exactly, ...
+DETERMINISTIC = ("result", "time", "frames", "frames_missed", "start", "phase")
+# ... and the end pose to a micrometre: the pipeline's threads (tf, battery_state and camera
+# frames arrive on their own connections) leave differences of about 1e-10 m between runs
+CONTINUOUS = ("lateral_error", "heading_error", "distance_error", "path_length",
+              "min_clearance", "pad_along", "pad_across")
+REPEAT_TOL = 1e-6  # [m], [rad]
 
 
 def benchmark(*args):
@@ -64,7 +67,7 @@ def test_each_attempt_has_its_result(runs):
     for i in range(ATTEMPTS):
         r = load(top / "single", "attempt_%03d.json" % i)
         assert r["attempt"] == i
-        for key in DETERMINISTIC + ("wall_timeouts", "real_time_factor"):
+        for key in DETERMINISTIC + CONTINUOUS + ("wall_timeouts", "real_time_factor"):
             assert key in r, key
         assert r["frames"] > 0
 
@@ -81,12 +84,15 @@ def test_merged_shards_equal_one_run(runs):
     for i in range(ATTEMPTS):
         a, b = load(top / "single", "attempt_%03d.json" % i), load(top / "merged", "attempt_%03d.json" % i)
         assert {k: a[k] for k in DETERMINISTIC} == {k: b[k] for k in DETERMINISTIC}, i
+        for k in CONTINUOUS:
+            assert a[k] == pytest.approx(b[k], abs=REPEAT_TOL), (i, k)
     s, m = load(top / "single", "summary.json"), load(top / "merged", "summary.json")
     for key in ("attempts", "charged", "stopped", "success_rate", "success_ci95", "outcomes",
-                "lateral_error", "heading_error", "distance_error", "pad_offset", "time",
-                "path_length"):
+                "time"):
         assert s[key] == m[key], key
+    for key in ("lateral_error", "heading_error", "distance_error", "pad_offset", "path_length"):
+        assert s[key] == pytest.approx(m[key], abs=REPEAT_TOL), key
     assert m["shards"] == 2
-    # the last line differs only in the wall-clock real-time factor
+    # the last line (rounded figures) differs only in the wall-clock real-time factor
     strip = lambda text: text.strip().splitlines()[-1].rsplit(" real_time_factor", 1)[0]
     assert strip(single_out) == strip(merged_out)

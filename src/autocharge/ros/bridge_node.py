@@ -231,6 +231,11 @@ class BridgeNode:
                     # 0.5 ms each, a third of the lockstep loop (measured, 8 subscribers)
                     stages.start("clock")
                     self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+                if t >= next_battery - half:
+                    # before the frame of the same stamp: the pipeline judges a frame with the
+                    # charging of its time, so that must be on its way first
+                    next_battery += 1.0 / cfg.battery_rate
+                    self._publish_battery(t)
                 if frame:
                     stages.cycle()
                     next_camera += 1.0 / cfg.camera_rate
@@ -250,9 +255,6 @@ class BridgeNode:
                     next_update += 1.0 / cfg.update_rate
                     stages.start("state")
                     self._publish_state(t)
-                if t >= next_battery - half:
-                    next_battery += 1.0 / cfg.battery_rate
-                    self._publish_battery(t)
                 if not (cfg.lockstep and cfg.lockstep_latency):
                     self._apply_pending(t)
                 stages.start("physics")

@@ -200,7 +200,8 @@ class DockMonitorNode:
         rtf = (t - self.sim_start) / wall if wall > 0 else float("nan")
         line = summary_line(outcome, rtf)
         waits = {k: v - self.wall_timeouts_before.get(k, 0) for k, v in self.wall_timeouts.items()}
-        frames = [seen for stamp, seen in self.frames.items() if self.sim_start <= stamp <= t]
+        # frames stamped before the outcome: the one at its own stamp may still be in flight
+        frames = [seen for stamp, seen in self.frames.items() if self.sim_start <= stamp < t]
         result = dict(outcome._asdict(), charged=outcome.charged, docked=outcome.docked,
                       dock_id=self.dock.id, phase=self._at(self.phases, t),
                       pad_offset=math.hypot(outcome.pad_along, outcome.pad_across),

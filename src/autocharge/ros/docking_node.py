@@ -167,7 +167,8 @@ class DockingNode:
 
     def on_battery(self, msg):
         with self.lock:
-            self.charging.update(rospy.get_time(), msg.power_supply_status in CHARGING_STATES)
+            stamp = msg.header.stamp.to_sec() if not msg.header.stamp.is_zero() else rospy.get_time()
+            self.charging.update(stamp, msg.power_supply_status in CHARGING_STATES)
 
     def on_timer(self, _event):
         # frames missing in sim time and in wall clock: a lockstep simulation's clock jumps at
