@@ -356,10 +356,10 @@ class BridgeNode:
     def _publish_battery(self, t):
         """Charging from ground truth (autocharge.charging), the battery, and their topics."""
         world = self.world
-        receiver = world.receiver_pose()
+        receiver, base = world.receiver_pose(), world.base_pose()
         lin, ang = world.base_twist()
         # the receiver's speed: base_link's plus the turn's lever arm
-        offset = world.base_pose()[:3, :3].T @ (receiver[:3, 3] - world.base_pose()[:3, 3])
+        offset = base[:3, :3].T @ (receiver[:3, 3] - base[:3, 3])
         speed = float(np.linalg.norm((lin + np.cross(ang, offset))[:2]))
         yaw = float(np.arctan2(receiver[1, 0], receiver[0, 0]))
         dock = next((d.id for d in world.docks.values()

@@ -38,6 +38,7 @@ SHIFT = 8  # fractional bits of the polygon coordinates given to OpenCV's fill
 AA_WIDENING = 0.70
 SEAM_OVERLAP = 1.0  # [canvas px] faces of one solid reach this far over their shared edges
 EPS = 1e-9
+_Z_PLANES = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]])  # normals of the near and far planes
 
 
 def camera_matrix(width, height, horizontal_fov):
@@ -167,22 +168,6 @@ def draw_order(solids, camera):
     return order
 
 
-def clip_polygon(points, z, keep_greater):
-    """Sutherland-Hodgman clip of a polygon (N, 3) in camera coordinates against the plane
-    z = ``z`` [m], keeping z >= it (keep_greater) or z <= it; None when nothing is left."""
-    out = []
-    n = len(points)
-    for k in range(n):
-        a, b = points[k], points[(k + 1) % n]
-        da = a[2] - z if keep_greater else z - a[2]
-        db = b[2] - z if keep_greater else z - b[2]
-        if da >= 0.0:
-            out.append(a)
-        if (da >= 0.0) != (db >= 0.0):
-            out.append(a + (b - a) * (da / (da - db)))
-    return np.array(out) if len(out) >= 3 else None
-
-
 def signed_area2(poly):
     """Twice the signed (shoelace) area of a polygon (N, 2): > 0 with its inside on the left."""
     return float(np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(np.roll(poly[:, 0], -1), poly[:, 1]))
@@ -203,7 +188,8 @@ def edge_lines(poly, inward, outside_right=True):
 
 
 def clip_half_planes(poly, normals, offsets):
-    """The convex polygon (N, 2) cut to the half-planes n.x <= c; None when nothing is left."""
+    """The polygon (N, 2) or (N, 3) cut to the half-planes (half-spaces) n.x <= c
+    (Sutherland-Hodgman: convex or not, one plane at a time); None when nothing is left."""
     for n, c in zip(normals, offsets):
         side = poly @ n - c
         if np.all(side <= 0.0):
@@ -329,9 +315,8 @@ class FastCamera:
         (all edges exterior)."""
         z = pts_cam[:, 2]
         if np.any(z < self.near) or np.any(z > self.far):
-            pts_cam = clip_polygon(pts_cam, self.near, True)
-            if pts_cam is not None:
-                pts_cam = clip_polygon(pts_cam, self.far, False)
+            # z >= near and z <= far as half-spaces n.x <= c of the camera frame
+            pts_cam = clip_half_planes(pts_cam, _Z_PLANES, (-self.near, self.far))
             if pts_cam is None:
                 return None
             inward = np.full(len(pts_cam), AA_WIDENING)
