@@ -6,9 +6,8 @@
 # from the goal's dock in the dock database (config/docks.yaml). Values tuned in the kinematic loop
 # (tools/tune_docking.py) for a 0.15 m tag, 60 deg camera, starts 0.6-3.5 m.
 
-# --- geometry ---
-# [m] camera_link ahead of base_link (urdf/robot.urdf). Default 0.04.
-camera_x: 0.04
+# camera_x [m] (camera_link ahead of base_link) is read from the robot_description URDF; set
+# here it would override it, with a warning.
 
 # --- smooth control law (names as Nav2's graceful controller) ---
 # [-] k_phi (k1): convergence of the target heading onto the line of sight. Default 3.0.

@@ -2,6 +2,9 @@
 # source of station geometry for the simulation, the docking node, the monitor, the benchmark
 # and the plots. Each key under `docks` is a dock id, also the name of its station frame (on the
 # floor below the tag centre, x out of the tag's face, z up). Units SI; defaults in brackets.
+# The charging pad lies where the robot's charging receiver (charging_link of urdf/robot.urdf,
+# read from there) is when its camera is at distance_min; the station's shape (tag height, body)
+# is urdf/station.urdf's.
 docks:
   station:
     # marker id of the station's tag [0]
@@ -19,7 +22,5 @@ docks:
     distance_min: 0.25
     # [m] camera-to-tag distance of the staging pose on the tag's perpendicular line [1.0]
     staging_distance: 1.0
-    # [m] the robot's charging receiver behind its camera (urdf/robot.urdf) [0.09]
-    receiver_x: 0.09
     # [m] radius of the floor charging pad [0.05]
     pad_radius: 0.05

@@ -27,7 +27,7 @@ startup_timeout: 120.0
 # publish costs the lockstep loop about 1 ms. Default 20.
 update_rate: 20.0
 
-# --- start pose of base_link in world (the station's tag is at x = -0.04, facing -x) ---
+# --- start pose of base_link in world (config/docks.yaml's station faces -x at x = -0.04) ---
 # [m] Default -2.5.
 start_x: -2.5
 # [m] Default 0.0.
@@ -36,10 +36,8 @@ start_y: 0.0
 start_yaw: 0.0
 
 # --- differential drive (gazebo_ros_diff_drive) ---
-# [m] wheel centre to centre, as urdf/robot.urdf. Default 0.14.
-wheel_separation: 0.14
-# [m] as urdf/robot.urdf. Default 0.065.
-wheel_diameter: 0.065
+# wheel_separation [m] and wheel_diameter [m] are read from robot_urdf (its wheel joints and
+# collision spheres, autocharge.robot_model); set here they would override it, with a warning.
 # [N m] maximum torque of each wheel motor. Default 1.0.
 wheel_torque: 1.0
 # [m/s^2] limit on the change of each wheel's rim speed; 0 = no limit. Default 1.0.

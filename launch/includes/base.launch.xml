@@ -3,7 +3,7 @@
      include site. Parameters come from the YAML files; to change one, pass a copy. -->
 <launch>
   <arg name="robot_config" default="$(find autocharge)/config/robot.yaml"
-       doc="YAML with the robot's wheel_radius [m], wheel_separation [m], ticks_per_revolution"/>
+       doc="YAML with the robot's ticks_per_revolution (wheel radius and separation: the robot_description URDF's)"/>
   <arg name="odometry_config" default="$(find autocharge)/config/odometry.yaml"
        doc="YAML of the odometry node's parameters (frames, publish_tf, max_interval, ...)"/>
   <arg name="motor_controller_config" default="$(find autocharge)/config/motor_controller.yaml"

@@ -30,24 +30,15 @@ from typing import Dict, List  # noqa: F401 (type comments)
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
 from rosbags.rosbag1 import Reader, ReaderError
 from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
 
 from autocharge import geometry
+from autocharge.docks import load_docks, package_docks, station_outline
+from autocharge.robot_model import package_file, package_robot, package_station
 
-# The station in the world frame (the simulation's layout): the wall at x = 0, the station box
-# in front of it, the tag centred on the perpendicular line y = 0.
-WALL_X = 0.0                # [m]
-STATION_X = (-0.04, 0.0)    # [m]
-STATION_Y = (-0.15, 0.15)   # [m]
-TAG_XY = (-0.04, 0.0)       # [m] tag centre seen from above (on the station's front face)
-# Tag frame axes in world (ar_track_alvar's tag frame: z out of the face, into the room at -x;
-# x to the right seen from the front, i.e. world -y; y up): columns are the tag's x, y, z.
-CAMERA_OFFSET = (0.04, 0.0)  # [m] camera_link in base_link (urdf/robot.urdf)
-R_WORLD_TAG = np.array([[0.0, 0.0, -1.0],
-                        [-1.0, 0.0, 0.0],
-                        [0.0, 1.0, 0.0]])
+# The stations are where the dock database (config/docks.yaml, ``--docks``) puts them, their
+# shape and tag mount urdf/station.urdf's; the camera mount is urdf/robot.urdf's.
 
 MAX_AGE = 0.5      # [s] default: oldest distance_angle a cmd_vel is paired with
 MAX_GAP = 0.5      # [s] ground truth is not interpolated across gaps longer than this
@@ -300,13 +291,25 @@ def phase_switches(t, phases):
 
 # --- geometry of the checks ------------------------------------------------------------------
 
-def camera_xy_from_marker(position, quaternion):
+def default_camera_offset():
+    """(x, y) [m] of camera_link in base_link: the robot URDF's."""
+    camera = package_robot().camera
+    return camera[0], camera[1]
+
+
+def tag_in_world(dock, station=None):
+    """4x4 T_world_tag of a dock's tag (ar_track_alvar's tag frame: z out of the face, x to
+    the right seen from the front, y up): the station's pose from the dock database, the tag's
+    mount on it from the station URDF (``station``: a StationModel, default the package's)."""
+    return dock.T_world_station() @ (station or package_station()).T_station_tag()
+
+
+def camera_xy_from_marker(position, quaternion, t_world_tag):
     """Camera position (x, y) [m] in world from one tag pose in the camera frame (position [m],
-    quaternion (x, y, z, w)), with the tag where TAG_XY / R_WORLD_TAG put it. Only the camera
-    position is used, so the camera frame's axis convention (body or optical) does not matter."""
-    t_tag_cam = geometry.invert(geometry.transform(position, quaternion))
-    p = R_WORLD_TAG @ t_tag_cam[:3, 3]
-    return float(p[0] + TAG_XY[0]), float(p[1] + TAG_XY[1])
+    quaternion (x, y, z, w)) and the tag's pose in the world (4x4). Only the camera position
+    is used, so the camera frame's axis convention (body or optical) does not matter."""
+    p = t_world_tag @ geometry.invert(geometry.transform(position, quaternion))[:, 3]
+    return float(p[0]), float(p[1])
 
 
 def offset_points(x, y, yaw, dx, dy):
@@ -336,11 +339,17 @@ def _clock(a, b):
 
 # --- figures ---------------------------------------------------------------------------------
 
-def _draw_station(ax):
-    ax.add_patch(Rectangle((STATION_X[0], STATION_Y[0]), STATION_X[1] - STATION_X[0],
-                           STATION_Y[1] - STATION_Y[0], color="0.6", label="station"))
-    ax.axvline(WALL_X, color="k", lw=2, label="wall")
-    ax.axhline(TAG_XY[1], color="tab:purple", ls="--", lw=1, label="tag perpendicular (y = 0)")
+def _draw_stations(ax, docks):
+    """Every dock's station body, wall and tag perpendicular line (labelled once)."""
+    station = package_station()
+    for i, dock in enumerate(docks.values()):
+        ax.fill(*station_outline(dock, station.body), color="0.6",
+                label="station" if i == 0 else None)
+        ax.fill(*station_outline(dock, station.wall), color="k", label="wall" if i == 0 else None)
+        far = 3.0  # [m] of the tag's perpendicular line drawn
+        ax.plot([dock.x, dock.x + far * math.cos(dock.yaw)],
+                [dock.y, dock.y + far * math.sin(dock.yaw)], color="tab:purple", ls="--", lw=1,
+                label="tag perpendicular" if i == 0 else None)
 
 
 def _arrow(ax, x, y, yaw, colour, label):
@@ -349,7 +358,7 @@ def _arrow(ax, x, y, yaw, colour, label):
     ax.plot([x], [y], "o", color=colour, label=label)
 
 
-def plot_path(data, path):
+def plot_path(data, path, docks=None):
     """Path from above (thesis figure 6.1). Returns a note if skipped, else None."""
     truth, odom = data.get("truth"), data.get("odom")
     if truth is None and odom is None:
@@ -358,7 +367,7 @@ def plot_path(data, path):
     ax = fig.add_subplot(1, 1, 1)
     ref = truth
     if truth is not None:
-        _draw_station(ax)
+        _draw_stations(ax, docks or package_docks())
         ax.plot(truth["x"], truth["y"], color="tab:blue", label="ground truth (%s)" % truth.topic)
     if odom is not None:
         x, y, yaw = odom["x"], odom["y"], odom["yaw"]
@@ -463,18 +472,27 @@ def plot_distance_angle(data, path):
     return None
 
 
-def detector_against_truth(data, camera_offset=CAMERA_OFFSET):
+def detector_against_truth(data, camera_offset=None, docks=None):
     """Camera positions from the detector and from the ground truth at the detector's times.
 
-    Uses the most frequent tag id. Returns ``(t [s], detected (N, 2) [m], truth (N, 2) [m])``
-    (truth NaN where it cannot be interpolated), or None without markers or truth.
+    Uses the most frequent tag id and the dock that carries it (``docks``: id -> Dock, default
+    the package's database); ``camera_offset`` (x, y) [m] of the camera in base_link, default
+    the robot URDF's. Returns ``(t [s], detected (N, 2) [m], truth (N, 2) [m])`` (truth NaN
+    where it cannot be interpolated), or None without markers, truth or such a dock.
     """
+    camera_offset = camera_offset or default_camera_offset()
     markers, truth = data.get("markers"), data.get("truth")
     if markers is None or truth is None:
         return None
     ids, counts = np.unique(markers["id"], return_counts=True)
-    sel = markers["id"] == ids[np.argmax(counts)]
-    det = np.array([camera_xy_from_marker((x, y, z), (qx, qy, qz, qw)) for x, y, z, qx, qy, qz, qw
+    tag_id = int(ids[np.argmax(counts)])
+    dock = next((d for d in (docks or package_docks()).values() if d.tag_id == tag_id), None)
+    if dock is None:
+        return None
+    t_world_tag = tag_in_world(dock)
+    sel = markers["id"] == tag_id
+    det = np.array([camera_xy_from_marker((x, y, z), (qx, qy, qz, qw), t_world_tag)
+                    for x, y, z, qx, qy, qz, qw
                     in zip(*(markers[k][sel] for k in ("x", "y", "z", "qx", "qy", "qz", "qw")))])
     clock = _clock(markers, truth)
     tq = markers[clock][sel]
@@ -485,16 +503,19 @@ def detector_against_truth(data, camera_offset=CAMERA_OFFSET):
     return markers["t"][sel], det, np.column_stack([cx, cy])
 
 
-def plot_detector(data, path, camera_offset=CAMERA_OFFSET):
+def plot_detector(data, path, camera_offset=None, docks=None):
     """Detector's camera position against the ground truth: from above and the error in time."""
-    res = detector_against_truth(data, camera_offset)
+    camera_offset = camera_offset or default_camera_offset()
+    docks = docks or package_docks()
+    res = detector_against_truth(data, camera_offset, docks)
     if res is None:
-        return "detector.png skipped: needs ar_pose_marker and ground_truth/odom"
+        return ("detector.png skipped: needs ar_pose_marker and ground_truth/odom, and a dock "
+                "carrying the marker's tag")
     t, det, tru = res
     err = np.hypot(det[:, 0] - tru[:, 0], det[:, 1] - tru[:, 1])
     fig = Figure(figsize=(11, 5))
     ax = fig.add_subplot(1, 2, 1)
-    _draw_station(ax)
+    _draw_stations(ax, docks)
     truth = data.get("truth")
     x, y = offset_points(truth["x"], truth["y"], truth["yaw"], camera_offset[0], camera_offset[1])
     ax.plot(x, y, color="tab:blue", label="camera, ground truth")
@@ -520,14 +541,16 @@ def plot_detector(data, path, camera_offset=CAMERA_OFFSET):
     return None
 
 
-def plot_all(data, out_dir, max_age=MAX_AGE, camera_offset=CAMERA_OFFSET):
-    """Write every figure the bag has the topics for. Returns ``(written paths, notes)``."""
+def plot_all(data, out_dir, max_age=MAX_AGE, camera_offset=None, docks=None):
+    """Write every figure the bag has the topics for. Returns ``(written paths, notes)``.
+    ``camera_offset`` and ``docks`` as detector_against_truth."""
+    docks = docks or package_docks()
     os.makedirs(out_dir, exist_ok=True)
     written, notes = [], list(data.notes)
-    jobs = [("path.png", lambda p: plot_path(data, p)),
+    jobs = [("path.png", lambda p: plot_path(data, p, docks)),
             ("speeds.png", lambda p: plot_speeds(data, p, max_age)),
             ("distance_angle.png", lambda p: plot_distance_angle(data, p)),
-            ("detector.png", lambda p: plot_detector(data, p, camera_offset))]
+            ("detector.png", lambda p: plot_detector(data, p, camera_offset, docks))]
     for name, job in jobs:
         path = os.path.join(out_dir, name)
         note = job(path)
@@ -546,9 +569,12 @@ def main(argv=None):
     parser.add_argument("--out", help="output directory (default: <bag name>_plots next to it)")
     parser.add_argument("--max-age", type=float, default=MAX_AGE,
                         help="[s] oldest distance_angle paired with a cmd_vel (default %(default)s)")
-    parser.add_argument("--camera-offset", type=float, nargs=2, default=CAMERA_OFFSET,
-                        metavar=("DX", "DY"),
-                        help="[m] camera position in base_link, for the detector check")
+    parser.add_argument("--camera-offset", type=float, nargs=2, metavar=("DX", "DY"),
+                        help="[m] camera position in base_link, for the detector check "
+                             "(default: urdf/robot.urdf's camera_link)")
+    parser.add_argument("--docks", default=package_file("config", "docks.yaml"),
+                        help="dock database of the run: where the stations and tags are "
+                             "(default config/docks.yaml)")
     args = parser.parse_args(argv)
     out = args.out or os.path.splitext(args.bag)[0] + "_plots"
     try:
@@ -556,7 +582,13 @@ def main(argv=None):
     except BagError as e:
         sys.stderr.write("plot_bag: %s\n" % e)
         return 2
-    written, notes = plot_all(data, out, args.max_age, tuple(args.camera_offset))
+    try:
+        docks = load_docks(args.docks)
+    except ValueError as e:
+        sys.stderr.write("plot_bag: %s\n" % e)
+        return 2
+    written, notes = plot_all(data, out, args.max_age,
+                              tuple(args.camera_offset) if args.camera_offset else None, docks)
     for note in notes:
         sys.stdout.write("plot_bag: %s\n" % note)
     for path in written:

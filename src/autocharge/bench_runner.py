@@ -20,6 +20,8 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
 from autocharge import benchmark as bm
+from autocharge.docks import load_docks, station_outline
+from autocharge.robot_model import package_file
 from autocharge.simrun import launch_docking
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -53,7 +55,7 @@ def run_attempt(i, pose, a, out):
         os.remove(result_file)
     args = ["camera_noise_stddev:=%g" % a.noise, "camera_width:=%d" % a.width,
             "camera_height:=%d" % a.height, "time_limit:=%g" % a.time_limit,
-            "camera_renderer:=" + a.renderer]
+            "camera_renderer:=" + a.renderer, "docks_file:=" + a.docks, "dock_id:=" + a.dock]
     if a.docking_config:
         args.append("docking_config:=" + os.path.abspath(a.docking_config))
     if a.controller:
@@ -78,13 +80,17 @@ def progress(done, n, ok, t0):
     sys.stderr.flush()
 
 
-def plot_envelope(results, env, path):
+def plot_envelope(results, docks, path):
+    """Start poses and their outcomes over the stations of ``docks`` (id -> Dock)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 6))
-    ax.add_patch(plt.Rectangle((env.tag_x, -0.15), 0.04, 0.30, color="0.3"))
-    ax.axhline(0.0, color="0.6", lw=0.8, ls="--")
+    for dock in docks.values():
+        ax.fill(*station_outline(dock), color="0.3")
+        far = 4.0  # [m] of the tag's perpendicular line drawn
+        ax.plot([dock.x, dock.x + far * math.cos(dock.yaw)], [dock.y, dock.y + far * math.sin(dock.yaw)],
+                color="0.6", lw=0.8, ls="--")
     colours = {"charged": "tab:green", "docked_not_charging": "tab:orange"}
     for r in results:
         s = r["start"]
@@ -107,12 +113,12 @@ def plot_envelope(results, env, path):
     plt.close(fig)
 
 
-def report(s, results, out):
+def report(s, results, out, docks_file):
     """Write summary.json and envelope.png into ``out``; print the table and, last, the
     machine-readable line."""
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(s, f, indent=1)
-    plot_envelope(results, bm.Envelope(), os.path.join(out, "envelope.png"))
+    plot_envelope(results, load_docks(docks_file), os.path.join(out, "envelope.png"))
     print("errors of the %d attempts that ended stopped; time: to charge" % s["stopped"])
     print("%-16s %10s %10s %10s" % ("", "median", "p95", "max"))
     for key, scale, unit in (("lateral_error", 1e3, "mm"), ("heading_error", math.degrees(1), "deg"),
@@ -131,7 +137,7 @@ def report(s, results, out):
     print(bm.summary_line(s))
 
 
-def merge(dirs, out):
+def merge(dirs, out, docks_file):
     summaries, results = [], []
     for d in dirs:
         with open(os.path.join(d, "summary.json")) as f:
@@ -146,7 +152,7 @@ def merge(dirs, out):
     for r in merged:
         with open(os.path.join(out, "attempt_%03d.json" % r["attempt"]), "w") as f:
             json.dump(r, f, indent=1)
-    report(s, merged, out)
+    report(s, merged, out, docks_file)
     return 0
 
 
@@ -167,6 +173,9 @@ def main(argv=None):
     ap.add_argument("--controller", choices=("thesis", "smooth"),
                     help="docking controller (default: as the launch file)")
     ap.add_argument("--time-limit", type=float, default=120.0, help="[s] sim time per attempt")
+    ap.add_argument("--docks", default=package_file("config", "docks.yaml"),
+                    help="dock database of the simulation (default config/docks.yaml)")
+    ap.add_argument("--dock", help="id of the dock to dock on (default: the database's first)")
     ap.add_argument("--shard", help="K/N: run only the K-th of N disjoint slices of the attempts")
     ap.add_argument("--merge", nargs="+", metavar="DIR",
                     help="merge the shard folders DIR... into --out instead of running")
@@ -174,10 +183,17 @@ def main(argv=None):
     a = ap.parse_args(argv)
 
     out = os.path.abspath(a.out)
+    a.docks = os.path.abspath(a.docks)
     if a.merge:
-        return merge(a.merge, out)
+        return merge(a.merge, out, a.docks)
+    docks = load_docks(a.docks)
+    a.dock = a.dock or next(iter(docks))
+    if a.dock not in docks:
+        ap.error("dock %r is not in %s (%s)" % (a.dock, a.docks, ", ".join(docks)))
     os.makedirs(out, exist_ok=True)
-    poses = bm.read_poses(a.poses) if a.poses else bm.sample_start_poses(a.n, a.seed, bm.Envelope())
+    # the envelope around the dock's station: its pose from the database, the camera the URDF's
+    env = bm.Envelope(station=bm.station_pose(docks[a.dock]))
+    poses = bm.read_poses(a.poses) if a.poses else bm.sample_start_poses(a.n, a.seed, env)
     indices = list(range(len(poses)))
     if a.shard:
         indices = bm.shard_indices(len(poses), bm.parse_shard(a.shard))
@@ -194,7 +210,8 @@ def main(argv=None):
              controller=a.controller or "",
              docking_config=file_id(a.docking_config or os.path.join(ROOT, "config", "docking.yaml")),
              time_limit=a.time_limit, poses_file=file_id(a.poses) if a.poses else "",
+             docks_file=file_id(a.docks), dock=a.dock,
              poses_total=len(poses), shard=a.shard or "", commit=commit(),
              jobs=a.jobs, wall_time=time.monotonic() - t0)
-    report(s, results, out)
+    report(s, results, out, a.docks)
     return 0

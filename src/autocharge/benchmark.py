@@ -8,17 +8,28 @@ such that the tag's bearing in the image ``beta = theta - epsilon`` is within th
 field of view less a margin. Poses are drawn with numpy's seeded generator, so the same seed gives
 the same poses whatever the parallelism.
 
-World frame as the simulation's: the tag faces -x from (tag_x, 0); yaw 0 faces the tag.
+World frame as the simulation's; the station where the dock database puts it (``station``: the
+first dock of config/docks.yaml by default, whose tag faces -x from (-0.04, 0)), the camera
+mount the robot URDF's (autocharge.robot_model).
 """
 import csv
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import List, NamedTuple
 
 import numpy as np
 
 from autocharge.config import ConfigError, check
-from autocharge.geometry import wrap_angle
+from autocharge.docks import first_dock, package_docks
+from autocharge.extraction import DistanceAngle
+from autocharge.geometry import Pose2D, compose, inverse, wrap_angle
+from autocharge.pose_filter import base_in_station
+from autocharge.robot_model import from_urdf
+
+
+def station_pose(dock):
+    """Pose2D (x [m], y [m], yaw [rad]) of a dock's station frame in the world."""
+    return Pose2D(dock.x, dock.y, dock.yaw)
 
 
 @dataclass
@@ -28,8 +39,9 @@ class Envelope:
     max_offset_angle: float = math.radians(25)  # [rad] |theta|: off the tag's perpendicular line
     horizontal_fov: float = 1.0472   # [rad] camera's horizontal field of view
     margin: float = math.radians(10)  # [rad] the tag's centre stays this far inside the image edge
-    tag_x: float = -0.04             # [m] world x of the tag face
-    camera_x: float = 0.04           # [m] camera_link ahead of base_link (urdf/robot.urdf)
+    station: Pose2D = field(default_factory=lambda: station_pose(first_dock(package_docks())))
+    #                                  [m, m, rad] station frame in the world (dock database)
+    camera_x: float = from_urdf("camera_x")  # [m] camera_link ahead of base_link (robot URDF)
 
     def __post_init__(self):
         self.distance_low = check("distance_low", self.distance_low, 0.0, low_open=True)
@@ -39,7 +51,7 @@ class Envelope:
         self.max_offset_angle = check("max_offset_angle", self.max_offset_angle, 0.0, math.pi / 2)
         if self.margin >= self.horizontal_fov / 2:
             raise ConfigError("parameter margin=%g must be below half the field of view" % self.margin)
-        self.tag_x = check("tag_x", self.tag_x)
+        self.station = Pose2D(*(check(n, v) for n, v in zip(("x", "y", "yaw"), self.station)))
         self.camera_x = check("camera_x", self.camera_x)
 
     @property
@@ -56,21 +68,19 @@ class StartPose(NamedTuple):
 
 def pose_from_relation(env, distance, theta, epsilon):
     """base_link pose in world for a camera at ``distance`` [m] and position bearing
-    ``theta`` [rad] from the tag, the robot at orientation ``epsilon`` [rad]."""
-    # station frame: x along the tag normal (world -x), y along the tag's x axis (world -y)
-    cam_x = env.tag_x - distance * math.cos(theta)
-    cam_y = -distance * math.sin(theta)
-    yaw = wrap_angle(epsilon)
-    return StartPose(cam_x - env.camera_x * math.cos(yaw), cam_y - env.camera_x * math.sin(yaw), yaw)
+    ``theta`` [rad] from the tag, the robot at orientation ``epsilon`` [rad] (0: facing the
+    tag squarely; conventions of autocharge.extraction, in the station frame)."""
+    p = compose(env.station, base_in_station(DistanceAngle(distance, theta, epsilon), env.camera_x))
+    return StartPose(p.x, p.y, p.yaw)
 
 
 def relation_from_pose(env, pose):
     """(distance [m], theta [rad], tag bearing in the image [rad]) of a base_link pose."""
-    cam_x = pose.x + env.camera_x * math.cos(pose.yaw)
-    cam_y = pose.y + env.camera_x * math.sin(pose.yaw)
-    h, b = env.tag_x - cam_x, -cam_y
-    theta = math.atan2(b, h)
-    return math.hypot(h, b), theta, wrap_angle(theta - pose.yaw)
+    cam = compose(inverse(env.station), compose(Pose2D(pose.x, pose.y, pose.yaw),
+                                                Pose2D(env.camera_x, 0.0, 0.0)))
+    theta = math.atan2(cam.y, cam.x)
+    epsilon = wrap_angle(cam.yaw - math.pi)
+    return math.hypot(cam.x, cam.y), theta, wrap_angle(theta - epsilon)
 
 
 def sample_start_poses(n, seed, env=None):
@@ -173,7 +183,7 @@ def shard_indices(count, shard):
 
 # what a run's summary records of how it was made; shards merge only when these agree
 RUN_KEYS = ("seed", "noise", "width", "height", "renderer", "controller", "docking_config",
-            "time_limit",
+            "time_limit", "docks_file", "dock",
             "poses_file", "poses_total", "commit")
 
 

@@ -22,6 +22,7 @@ from autocharge import tag_image
 from autocharge.config import check
 from autocharge.extraction import DistanceAngleExtractor, ExtractionConfig, InvalidPose
 from autocharge.geometry import Pose2D, compose
+from autocharge.robot_model import package_robot
 from autocharge.smooth_docking import TagMeasurement
 
 
@@ -67,13 +68,15 @@ class TagObservation(NamedTuple):
 class CameraTagDock:
     """A charging station with a tag on its face. ``dock`` is its autocharge.docks.Dock entry,
     ``extraction`` the thesis 4.2.1 measurement's parameters, ``charging`` a ChargingSignal
-    (None: no charging signal), ``camera_x`` [m] the camera ahead of base_link,
+    (None: no charging signal), ``camera_x`` [m] the camera ahead of base_link (None: urdf/robot.urdf's),
     ``docked_threshold`` [m] how near the docking point counts as docked."""
 
-    def __init__(self, dock, extraction=None, charging=None, camera_x=0.04, docked_threshold=0.05):
+    def __init__(self, dock, extraction=None, charging=None, camera_x=None, docked_threshold=0.05):
         self.dock = dock
         self.extractor = DistanceAngleExtractor(extraction or ExtractionConfig())
         self.charging = charging
+        if camera_x is None:
+            camera_x = package_robot().camera_x
         self.camera_x = check("camera_x", camera_x)  # [m]
         self.docked_threshold = check("docked_threshold", docked_threshold, 0.0, low_open=True)
 

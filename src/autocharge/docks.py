@@ -10,7 +10,10 @@ simulation's ``world``, a map on the real robot). The docking point is the camer
 ``distance_min`` in front of the tag on its perpendicular line, facing it; the staging pose the
 same at ``staging_distance``. The charging pad is on the floor where the robot's receiver
 (``charging_link`` of urdf/robot.urdf, ``receiver_x`` behind the camera) is when the camera is
-at the docking point: at station x = distance_min + receiver_x, y = 0.
+at the docking point: at station x = distance_min + receiver_x, y = 0. ``receiver_x`` is the
+robot's, so the file does not carry it: it comes from the robot URDF (``load_docks(path,
+robot)``; the package's urdf/robot.urdf by default, autocharge.robot_model). The station's own
+shape (tag height, body box) is urdf/station.urdf's (``robot_model.package_station()``).
 
 File format (a mapping of id -> fields; units in the comments of config/docks.yaml)::
 
@@ -28,6 +31,7 @@ import yaml
 
 from autocharge import geometry, tag_image
 from autocharge.config import ConfigError, check
+from autocharge.robot_model import from_urdf, package_file, package_station
 
 
 @dataclasses.dataclass
@@ -42,7 +46,8 @@ class Dock:
     yaw: float = math.pi                # [rad] direction of the tag's outward normal in the world
     distance_min: float = 0.25          # [m] camera-to-tag distance when docked
     staging_distance: float = 1.0       # [m] camera-to-tag distance of the staging pose
-    receiver_x: float = 0.09            # [m] the robot's charging receiver behind its camera
+    receiver_x: float = from_urdf("receiver_behind_camera")  # [m] the robot's charging
+    #                                     receiver behind its camera (the robot URDF's)
     pad_radius: float = 0.05            # [m] of the charging pad (drawn on the floor)
 
     def __post_init__(self):
@@ -82,19 +87,27 @@ class Dock:
         return self.x + c * px - s * py, self.y + s * px + c * py
 
 
-def parse_docks(data, source="docks"):
-    """Dict id -> Dock from the parsed YAML (``{"docks": {id: {field: value}}}``)."""
+ROBOT_KEYS = ("receiver_x",)  # Dock fields that are the robot's: from its URDF, not the file
+
+
+def parse_docks(data, source="docks", robot=None):
+    """Dict id -> Dock from the parsed YAML (``{"docks": {id: {field: value}}}``); ``robot`` an
+    autocharge.robot_model.RobotModel (None: the package's urdf/robot.urdf)."""
     if not isinstance(data, dict) or not isinstance(data.get("docks"), dict) or not data["docks"]:
         raise ConfigError("%s: expected a mapping 'docks: {<id>: {...}}' with at least one dock"
                           % source)
-    fields = {f.name for f in dataclasses.fields(Dock)}
+    fields = {f.name for f in dataclasses.fields(Dock)} - set(ROBOT_KEYS)
     out = {}
     for dock_id, values in data["docks"].items():
         values = dict(values or {})
         unknown = sorted(set(values) - fields)
         if unknown:
             raise ConfigError("%s: dock %s has unknown keys %s (known: %s)"
-                              % (source, dock_id, unknown, sorted(fields - {"id"})))
+                              % (source, dock_id, unknown, sorted(fields - {"id"}))
+                              + (" (receiver_x is the robot URDF's charging_link)"
+                                 if "receiver_x" in unknown else ""))
+        if robot is not None:
+            values["receiver_x"] = robot.receiver_behind_camera
         out[str(dock_id)] = Dock(id=str(dock_id), **values)
     tags = [(d.tag_dictionary, d.tag_id) for d in out.values()]
     if len(set(tags)) != len(tags):
@@ -102,11 +115,31 @@ def parse_docks(data, source="docks"):
     return out
 
 
-def load_docks(path):
-    """Dict id -> Dock from a YAML file (see the module docstring)."""
+def load_docks(path, robot=None):
+    """Dict id -> Dock from a YAML file (see the module docstring); ``robot`` as parse_docks."""
     try:
         with open(path) as f:
             data = yaml.safe_load(f)
     except (OSError, yaml.YAMLError) as e:
         raise ConfigError("dock database %s: %s" % (path, e))
-    return parse_docks(data, path)
+    return parse_docks(data, path, robot)
+
+
+def package_docks():
+    """Dict id -> Dock of the package's config/docks.yaml (the benchmark's and plots' default)."""
+    return load_docks(package_file("config", "docks.yaml"))
+
+
+def station_outline(dock, body=None):
+    """(xs, ys) [m] in the world of a dock's station body as a closed polygon; ``body`` (x min,
+    x max, y min, y max) [m] in the station frame, default urdf/station.urdf's box."""
+    x0, x1, y0, y1 = body or package_station().body
+    c, s = math.cos(dock.yaw), math.sin(dock.yaw)
+    corners = ((x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0))
+    return ([dock.x + c * x - s * y for x, y in corners],
+            [dock.y + s * x + c * y for x, y in corners])
+
+
+def first_dock(docks):
+    """The first dock of a database (its file order): the one a run without a dock id uses."""
+    return next(iter(docks.values()))

@@ -32,6 +32,7 @@ import numpy as np
 
 from autocharge import geometry, kinematics
 from autocharge.config import check
+from autocharge.robot_model import from_urdf
 
 # Status of one update's speed estimate.
 SPEED_OK = "ok"              # speeds from this message's ticks and the actual interval
@@ -47,8 +48,9 @@ class OdometryInputError(ValueError):
 @dataclasses.dataclass
 class OdometryConfig:
     ticks_per_revolution: float = 40.0  # [ticks/rev] edges counted per turn (20 slots, 2 edges)
-    wheel_radius: float = 0.0325        # [m]
-    wheel_separation: float = 0.14      # [m] between the wheels' contact points
+    wheel_radius: float = from_urdf("wheel_radius")  # [m] default: urdf/robot.urdf's
+    wheel_separation: float = from_urdf("wheel_separation")  # [m] between the wheels' contact
+    #                                     points; default: urdf/robot.urdf's
     max_interval: float = 0.5           # [s] longer gaps between messages give no speed
     max_ticks: float = 100.0            # [ticks] larger counts in one message are rejected
     slip_variance: float = 0.001        # [m^2/m] variance of a wheel's distance per metre

@@ -19,6 +19,7 @@ import dataclasses
 
 from autocharge import geometry, kinematics
 from autocharge.config import check
+from autocharge.robot_model import from_urdf
 
 
 @dataclasses.dataclass
@@ -91,8 +92,8 @@ def _clamp(value, limit):
 
 @dataclasses.dataclass
 class WheelSpeedConfig(PiConfig):
-    wheel_radius: float = 0.0325      # [m]
-    wheel_separation: float = 0.14    # [m]
+    wheel_radius: float = from_urdf("wheel_radius")          # [m] default: urdf/robot.urdf's
+    wheel_separation: float = from_urdf("wheel_separation")  # [m] default: urdf/robot.urdf's
 
     def __post_init__(self):
         PiConfig.__post_init__(self)

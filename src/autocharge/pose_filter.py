@@ -57,7 +57,7 @@ class StationPoseFilter:
     """``update(stamp, distance_angle, odom_pose)`` per tag measurement; ``pose`` is the
     estimate (Pose2D of the station in odom, None before the first measurement)."""
 
-    def __init__(self, config=None, camera_x=0.04):
+    def __init__(self, config, camera_x):
         self.config = config or PoseFilterConfig()
         self.camera_x = check("camera_x", camera_x)  # [m] camera_link ahead of base_link
         self.reset()

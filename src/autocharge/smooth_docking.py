@@ -70,6 +70,7 @@ from autocharge.extraction import DistanceAngle
 from autocharge.geometry import Pose2D, all_finite, compose, wrap_angle
 from autocharge.kinematics import arc_step
 from autocharge.pose_filter import PoseFilterConfig, StationPoseFilter
+from autocharge.robot_model import from_urdf
 
 SEARCHING, STAGING, APPROACH, RETRY = "searching", "staging", "approach", "retry"
 DOCKED, WAITING_FOR_CHARGE, CHARGING, FAILED = "docked", "waiting_for_charge", "charging", "failed"
@@ -105,7 +106,8 @@ class DockingTimeout(DockingError):
 @dataclass
 class SmoothDockingConfig:
     distance_min: float = 0.25          # [m] docking point: camera this far in front of the tag
-    camera_x: float = 0.04              # [m] camera_link ahead of base_link (urdf/robot.urdf)
+    camera_x: float = from_urdf("camera_x")  # [m] camera_link ahead of base_link (default:
+    #                                     urdf/robot.urdf; the node: robot_description)
     staging_distance: float = 1.0       # [m] staging pose: camera this far from the tag, on the line
     # smooth control law (Park and Kuipers 2011), names as Nav2's
     k_phi: float = 3.0                  # [-] k1: convergence of the slow subsystem (phi)

@@ -6,8 +6,8 @@ a static robot: no cmd_vel) and two detectors on its camera (launch/includes/det
 one with publish_ambiguous off on ``ar_pose_marker`` and one with it on (the default) on
 ``flagged/ar_pose_marker``. It collects FRAMES frames of both and compares every marker with the
 truth from tf at the image stamp: world -> station (static, from the bridge) composed with the
-tag on the station (TAG_HEIGHT above its origin; tag z = station x, tag x = station y, tag y =
-up) and world -> camera_link_optical (bridge odom + robot_state_publisher).
+tag on the station (T_STATION_TAG from urdf/station.urdf; tag z = station x, tag x = station y,
+tag y = up) and world -> camera_link_optical (bridge odom + robot_state_publisher).
 
 Checked: every published position is within POSITION_TOL_FRACTION of the distance; every pose
 published with confidence > 0 is within YAW_TOL (never a mirrored solution); an ambiguous pose
@@ -30,13 +30,13 @@ from visualization_msgs.msg import Marker
 
 from autocharge import geometry
 from autocharge.msg import AlvarMarkers
+from autocharge.robot_model import package_station
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
 
 # base_link start poses in world (x [m], y [m], yaw [rad]; the tag is at x = -0.04 facing -x)
 # and the fraction of frames in which the default detector must publish the tag's pose
 START_POSES = [((-1.0, 0.0, 0.0), 1.0), ((-1.5, 0.6, -0.45), 1.0), ((-2.3, -0.5, 0.25), 0.0)]
 FRAMES = 10                   # camera frames compared at each pose
-TAG_HEIGHT = 0.12             # [m] tag centre above the station frame (urdf/station.urdf)
 POSITION_TOL_FRACTION = 0.02  # [-] of the camera-to-tag distance (2 cm at 1 m)
 YAW_TOL = math.radians(3.0)   # [rad] direction of the tag normal in the floor plane
 MARKER_ID = 0
@@ -63,10 +63,9 @@ LAUNCH = """<launch>
   </group>
 </launch>"""
 
-# the tag in the station frame: rotation columns are the tag's axes (x, y, z) in station axes
-T_STATION_TAG = np.eye(4)
-T_STATION_TAG[:3, :3] = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-T_STATION_TAG[:3, 3] = (0.0, 0.0, TAG_HEIGHT)
+# the tag in the station frame (urdf/station.urdf's tag_joint: tag z = station x, tag x =
+# station y, tag y = up, its centre at the camera's height)
+T_STATION_TAG = package_station().T_station_tag()
 
 
 def floor_yaw(r_optical_tag):

@@ -25,6 +25,7 @@ from std_msgs.msg import Bool
 
 from autocharge.docks import load_docks
 from autocharge.geometry import yaw_from_quaternion
+from autocharge.robot_model import package_robot
 from autocharge.msg import (DockAction, DockFeedback, DockGoal, DockResult, UndockAction,
                             UndockGoal, UndockResult)
 
@@ -34,10 +35,10 @@ STOP_SPEED = 0.005       # [m/s] true speed of a stopped robot (the charger's ow
 STOP_TURN_RATE = 0.02    # [rad/s] true turn rate of a stopped robot
 SETTLE = 1.0             # [s] sim time after the result before the robot is judged stopped
 CANCEL_STOP = 0.5        # [s] wall clock within which a cancel's zero cmd_vel must come
-CAMERA_X = 0.04          # [m] camera_link ahead of base_link (urdf/robot.urdf)
+CAMERA_X = package_robot().camera_x     # [m] camera_link ahead of base_link (the URDF's)
 STAGING_TOL = 0.03       # [m] camera distance from the tag after undocking, against staging_distance
 PAD_TOL = 0.02           # [m] receiver on the pad: the simulated charger's radial tolerance
-RECEIVER_X = -0.05       # [m] charging_link behind base_link (camera 0.04 ahead, receiver 0.09 behind it)
+RECEIVER_X = package_robot().receiver[0]  # [m] charging_link in base_link (the URDF's, behind it)
 COVER_DISTANCE = 1.2     # [m] estimated camera distance at which the tag gets covered
 CANCEL_AFTER = 3.0       # [s] docking time after which the goal is cancelled
 SEARCH_ANGLE = 1.5       # [rad] smooth/search_angle of no_tag.test

@@ -8,6 +8,8 @@ import pybullet as p
 import pytest
 
 from autocharge import geometry as g, tag_image
+from autocharge.docks import Dock
+from autocharge.robot_model import package_robot
 from autocharge.sim.world import camera_matrix
 
 PIXEL_TOL = 0.5            # [px] K projection vs rendered point or tag corner (spec: 1 px)
@@ -16,8 +18,8 @@ PNP_POSITION_TOL = {1.0: 0.01, 2.0: 0.05}   # [m] by distance [m]: corner quanti
 PNP_ROTATION_TOL = {1.0: 3.0, 2.0: 4.0}     # [deg]
 NOISE_STDDEV = 0.007       # Gazebo's meaning: on the 0..1 scale
 NOISE_TOL = 0.1            # relative error of the measured pixel stddev
-CAMERA_X = 0.04            # [m] camera_link_optical ahead of base_link (urdf/robot.urdf)
-TAG_FACE_X = -0.04         # [m] world x of the tag
+CAMERA_X = package_robot().camera_x  # [m] camera_link_optical ahead of base_link (the URDF's)
+TAG_FACE_X = Dock().x      # [m] world x of the tag (the world's default station)
 HAIR = 0.0005              # [m] the picture is drawn this far in front of the tag frame
 
 

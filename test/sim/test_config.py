@@ -15,13 +15,15 @@ from sim_helpers import ROBOT_URDF, STATION_URDF
 SIM_YAML = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
                         "sim.yaml")
 PATHS = ("robot_urdf", "station_urdf")  # set by the launch file, not in the YAML
+FROM_URDF = ("wheel_separation", "wheel_diameter")  # read from robot_urdf, not in the YAML
 
 
 def test_yaml_has_every_parameter_with_its_default_and_a_comment():
     with open(SIM_YAML) as f:
         text = f.read()
     values = yaml.safe_load(text)
-    fields = {f.name: f.default for f in dataclasses.fields(BridgeConfig) if f.name not in PATHS}
+    fields = {f.name: f.default for f in dataclasses.fields(BridgeConfig)
+              if f.name not in PATHS + FROM_URDF}
     assert set(values) == set(fields)
     for name, default in fields.items():
         assert values[name] == default, name
@@ -41,6 +43,14 @@ def test_bad_parameter_is_refused(field, value):
     values[field] = value
     with pytest.raises(ConfigError):
         BridgeConfig(**values)
+
+
+def test_the_wheels_come_from_the_urdf_unless_overridden():
+    # urdf/robot.urdf: wheel joints at y = +-0.07, collision spheres of radius 0.0325
+    cfg = BridgeConfig(robot_urdf=ROBOT_URDF, station_urdf=STATION_URDF)
+    assert (cfg.wheel_separation, cfg.wheel_diameter) == pytest.approx((0.14, 0.065), abs=1e-12)
+    cfg = BridgeConfig(robot_urdf=ROBOT_URDF, station_urdf=STATION_URDF, wheel_diameter=0.07)
+    assert (cfg.wheel_separation, cfg.wheel_diameter) == pytest.approx((0.14, 0.07), abs=1e-12)
 
 
 def test_world_config_is_the_core_part():

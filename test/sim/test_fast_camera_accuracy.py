@@ -11,12 +11,14 @@ import pytest
 
 from autocharge import geometry as g, synthetic
 from autocharge.detection import TagDetector
+from autocharge.docks import Dock
+from autocharge.robot_model import package_robot
 
 RANGE_AGREEMENT = 0.002   # [-] |range(fast) - range(reference)| / true range (issue bar 0.2 %)
 RANGE_TRUTH_TOL = 0.03    # [-] the reference against the true range: a sanity bound (the
 #                           detector's own error, up to 2 % at 2.5 m with cv2's corners)
-CAMERA_X = 0.04           # [m] camera_link_optical ahead of base_link (urdf/robot.urdf)
-TAG_X = -0.04             # [m] world x of the tag face (the tag faces -x)
+CAMERA_X = package_robot().camera_x  # [m] camera_link_optical ahead of base_link (the URDF's)
+TAG_X = Dock().x          # [m] world x of the default station's tag face (the tag faces -x)
 HAIR = 0.0005             # [m] the picture is drawn this far in front of the tag frame
 # samples per pixel edge of the reference: 1/32 px steps, well below the bar at 3 m
 REFERENCE_SUPERSAMPLING = 32

@@ -8,6 +8,7 @@ from rosbags.rosbag1 import Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from autocharge import bagplot, geometry
+from autocharge.docks import Dock
 
 POSITION_TOL = 1e-6  # [m] float64 through the bag and back, plus one rigid-transform chain
 ANGLE_TOL = 1e-9     # [rad]
@@ -94,10 +95,18 @@ class Bag:
         return T[MARKERS](header=self.header(stamp, "camera_link"), markers=ms)
 
 
-# Tag pose in world (see bagplot.R_WORLD_TAG), height 0.1 m.
+# The synthetic run's station: config/docks.yaml's default pose, carrying tag 7. Its tag by hand
+# (ar_track_alvar's tag frame: z out of the face, into the room at -x; x to the right seen from
+# the front, i.e. world -y; y up; columns the tag's x, y, z), centre 0.12 m above the floor
+# (urdf/station.urdf) on the face at x = -0.04.
+DOCKS = {"station": Dock(id="station", tag_id=7, x=-0.04, y=0.0, yaw=math.pi)}
+R_WORLD_TAG = np.array([[0.0, 0.0, -1.0],
+                        [-1.0, 0.0, 0.0],
+                        [0.0, 1.0, 0.0]])
+TAG_XY = (-0.04, 0.0)  # [m]
 T_WORLD_TAG = np.eye(4)
-T_WORLD_TAG[:3, :3] = bagplot.R_WORLD_TAG
-T_WORLD_TAG[:3, 3] = (bagplot.TAG_XY[0], bagplot.TAG_XY[1], 0.1)  # tag centre in world
+T_WORLD_TAG[:3, :3] = R_WORLD_TAG
+T_WORLD_TAG[:3, 3] = (TAG_XY[0], TAG_XY[1], 0.12)  # tag centre in world
 CAMERA_OFFSET = (0.10, 0.02)  # [m] camera in base_link of the synthetic run
 
 
@@ -256,20 +265,30 @@ def test_phase_switches():
 
 # --- geometry -----------------------------------------------------------------------------
 
+def test_the_tag_in_world_from_the_dock_and_the_station_urdf():
+    assert bagplot.tag_in_world(DOCKS["station"]) == pytest.approx(T_WORLD_TAG, abs=POSITION_TOL)
+    # a station at (1, 2) facing +y (yaw pi/2): tag z (out of the face) = world +y, tag x (the
+    # right of a viewer who faces the tag, looking along -y) = world -x, centre at (1, 2, 0.12)
+    t = bagplot.tag_in_world(Dock(id="b", x=1.0, y=2.0, yaw=math.pi / 2))
+    assert t[:3, 3] == pytest.approx((1.0, 2.0, 0.12), abs=POSITION_TOL)
+    assert t[:3, 2] == pytest.approx((0.0, 1.0, 0.0), abs=POSITION_TOL)
+    assert t[:3, 0] == pytest.approx((-1.0, 0.0, 0.0), abs=POSITION_TOL)
+
+
 def test_camera_position_from_a_hand_computed_marker():
     # Camera (body frame, yaw 0) 1 m in front of the tag centre and 0.2 m to its left (world
     # +y), 0.1 m lower. The tag is then at (1, -0.2, -0.1) in the camera frame, rotated like
     # R_WORLD_TAG, and the camera at world (tag_x - 1, 0.2).
-    q = geometry.matrix_to_quaternion(bagplot.R_WORLD_TAG)
-    x, y = bagplot.camera_xy_from_marker((1.0, -0.2, -0.1), q)
-    assert (x, y) == (pytest.approx(bagplot.TAG_XY[0] - 1.0, abs=POSITION_TOL),
+    q = geometry.matrix_to_quaternion(R_WORLD_TAG)
+    x, y = bagplot.camera_xy_from_marker((1.0, -0.2, -0.1), q, T_WORLD_TAG)
+    assert (x, y) == (pytest.approx(TAG_XY[0] - 1.0, abs=POSITION_TOL),
                       pytest.approx(0.2, abs=POSITION_TOL))
 
 
 @pytest.mark.parametrize("optical", [False, True])
 def test_camera_position_does_not_depend_on_the_camera_axes(optical):
     p, q = tag_in_camera(-1.5, 0.4, -0.6, offset=(0.0, 0.0), optical=optical)
-    x, y = bagplot.camera_xy_from_marker(p, q)
+    x, y = bagplot.camera_xy_from_marker(p, q, T_WORLD_TAG)
     assert (x, y) == (pytest.approx(-1.5, abs=POSITION_TOL), pytest.approx(0.4, abs=POSITION_TOL))
 
 
@@ -309,22 +328,32 @@ def test_phase_switches_of_the_run(run_bag):
 
 def test_detector_against_truth(run_bag):
     data = bagplot.read_bag(str(run_bag))
-    t, det, tru = bagplot.detector_against_truth(data, CAMERA_OFFSET)
+    t, det, tru = bagplot.detector_against_truth(data, CAMERA_OFFSET, DOCKS)
     assert len(t) == len(RUN_T)
     # matched on header stamps, so the 0.03 s receive delay of the markers does not show
     np.testing.assert_allclose(det, tru, atol=POSITION_TOL)
-    _, det0, tru0 = bagplot.detector_against_truth(data, (0.0, 0.0))
+    _, det0, tru0 = bagplot.detector_against_truth(data, (0.0, 0.0), DOCKS)
     err = np.hypot(*(det0 - tru0).T)
     np.testing.assert_allclose(err, math.hypot(*CAMERA_OFFSET), atol=POSITION_TOL)
 
 
 def test_main_writes_every_figure(run_bag, tmp_path, capsys):
     out = tmp_path / "plots"
-    assert bagplot.main([str(run_bag), "--out", str(out), "--camera-offset", "0.1", "0.02"]) == 0
+    docks = tmp_path / "docks.yaml"
+    docks.write_text("docks:\n  station:\n    tag_id: 7\n")  # the default pose, tag 7
+    assert bagplot.main([str(run_bag), "--out", str(out), "--camera-offset", "0.1", "0.02",
+                         "--docks", str(docks)]) == 0
     for name in ("path.png", "speeds.png", "distance_angle.png", "detector.png"):
         data = (out / name).read_bytes()
         assert data[:8] == PNG_MAGIC and len(data) > 10000, name
     assert "skipped" not in capsys.readouterr().out
+
+
+def test_the_detector_check_needs_a_dock_with_the_markers_tag(run_bag, tmp_path, capsys):
+    # the package's database has tag 0 only: the run's tag 7 is no station's
+    assert bagplot.detector_against_truth(bagplot.read_bag(str(run_bag))) is None
+    assert bagplot.main([str(run_bag), "--out", str(tmp_path / "p")]) == 0
+    assert "detector.png skipped" in capsys.readouterr().out
 
 
 def test_main_skips_figures_without_their_topics(tmp_path, capsys):

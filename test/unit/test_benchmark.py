@@ -4,6 +4,8 @@ import math
 import pytest
 
 from autocharge import benchmark as bm
+from autocharge.docks import package_docks
+from autocharge.geometry import Pose2D
 
 TOL = 1e-9
 
@@ -17,7 +19,7 @@ def test_sampled_poses_lie_inside_the_envelope():
         assert abs(theta) <= env.max_offset_angle + TOL  # off the line at most 25 deg
         assert abs(beta) <= env.bearing_limit + TOL   # tag inside the image with the margin
     xs = [p.x for p in poses]
-    assert max(xs) < env.tag_x  # all in front of the station
+    assert max(xs) < env.station.x  # all in front of the station (it faces -x)
 
 
 def test_same_seed_same_poses_other_seed_others():
@@ -26,13 +28,34 @@ def test_same_seed_same_poses_other_seed_others():
 
 
 def test_pose_relation_round_trip_by_hand():
-    env = bm.Envelope(tag_x=-0.04, camera_x=0.04)
+    env = bm.Envelope(station=Pose2D(-0.04, 0.0, math.pi), camera_x=0.04)
     # on the line, facing the tag, camera 2 m away: base_link at x = -0.04 - 2 - 0.04
     p = bm.pose_from_relation(env, 2.0, 0.0, 0.0)
     assert (p.x, p.y, p.yaw) == pytest.approx((-2.08, 0.0, 0.0), abs=TOL)
+    # theta 0.2 rad: the camera on the station's +y side (world -y), 2 m from the tag:
+    # (-0.04 - 2 cos 0.2, -2 sin 0.2) = (-2.0001331, -0.3973387); heading epsilon = 0.1 rad,
+    # base_link 0.04 m behind: (-2.0001331 - 0.04 cos 0.1, -0.3973387 - 0.04 sin 0.1)
     p = bm.pose_from_relation(env, 2.0, 0.2, 0.1)
+    assert (p.x, p.y, p.yaw) == pytest.approx((-2.0399333, -0.4013320, 0.1), abs=1e-6)
     d, theta, beta = bm.relation_from_pose(env, p)
     assert (d, theta, beta) == pytest.approx((2.0, 0.2, 0.1), abs=TOL)
+
+
+def test_the_envelope_follows_the_docks_heading():
+    # a station at (1, 2) whose tag faces +y (yaw pi/2): facing it squarely from 1.5 m on its
+    # line, the camera is at (1, 3.5) heading -y, base_link 0.04 m further from the tag
+    env = bm.Envelope(station=Pose2D(1.0, 2.0, math.pi / 2), camera_x=0.04)
+    p = bm.pose_from_relation(env, 1.5, 0.0, 0.0)
+    assert (p.x, p.y, p.yaw) == pytest.approx((1.0, 3.54, -math.pi / 2), abs=TOL)
+    for p in bm.sample_start_poses(200, seed=4, env=env):
+        assert p.y > 2.0  # every start in front of the tag, none behind the wall
+        d, theta, beta = bm.relation_from_pose(env, p)
+        assert abs(beta) <= env.bearing_limit + TOL
+
+
+def test_the_default_envelope_is_the_dock_databases_first_station():
+    dock = next(iter(package_docks().values()))
+    assert bm.Envelope().station == pytest.approx((dock.x, dock.y, dock.yaw), abs=TOL)
 
 
 def test_wilson_interval_by_hand():

@@ -11,6 +11,7 @@ import yaml
 from autocharge.config import ConfigError
 from autocharge.odometry import (SPEED_FIRST, SPEED_GAP, SPEED_OK, SPEED_TIME_JUMP, Odometry,
                                  OdometryConfig, OdometryInputError)
+from autocharge.robot_model import package_robot
 
 POSITION_TOL = 1e-6  # [m] the arc integration is exact: only rounding
 ANGLE_TOL = 1e-9     # [rad]
@@ -241,6 +242,9 @@ def test_yaml_defaults_match_the_node_config():
     values = {}
     for name in ("robot.yaml", "odometry.yaml"):
         values.update(yaml.safe_load((REPO / "config" / name).read_text()))
+    assert "wheel_radius" not in values and "wheel_separation" not in values  # the URDF's
+    robot = package_robot()
+    values.update(wheel_radius=robot.wheel_radius, wheel_separation=robot.wheel_separation)
     default = OdometryNodeConfig()
     assert sorted(values) == sorted(f for f in vars(default))  # every parameter documented
     for key, value in values.items():

@@ -10,6 +10,7 @@ import yaml
 from autocharge.config import ConfigError
 from autocharge.odometry import Odometry, OdometryConfig
 from autocharge.pi_control import PiConfig, PiController, WheelSpeedController
+from autocharge.robot_model import package_robot
 
 DT = 0.1            # [s] control period (the firmware's 10 Hz encoder messages)
 SPEED_TOL = 0.05    # [rad/s] steady-state error allowed
@@ -258,6 +259,9 @@ def test_yaml_defaults_match_the_node_config():
     values = yaml.safe_load((REPO / "config" / "motor_controller.yaml").read_text())
     robot = yaml.safe_load((REPO / "config" / "robot.yaml").read_text())
     values.update({k: v for k, v in robot.items() if k in fields})
+    assert "wheel_radius" not in values and "wheel_separation" not in values  # the URDF's
+    model = package_robot()
+    values.update(wheel_radius=model.wheel_radius, wheel_separation=model.wheel_separation)
     assert sorted(values) == sorted(fields)  # every parameter documented
     for key, value in values.items():
         assert getattr(default, key) == value, key

@@ -11,6 +11,7 @@ from autocharge.docks import load_docks
 from autocharge.extraction import DistanceAngle
 from autocharge.geometry import Pose2D, compose
 from autocharge.pose_filter import base_in_station
+from autocharge.robot_model import package_robot
 from autocharge import smooth_docking as sd
 from autocharge.tag_image import physical_size
 
@@ -256,6 +257,9 @@ def test_yaml_defaults_match_the_config():
     station = load_docks(config / "docks.yaml")["station"]
     values.update(distance_min=station.distance_min, staging_distance=station.staging_distance,
                   tag_half_width=physical_size(station.tag_size, station.tag_dictionary) / 2)
+    # ... and the camera mount from the robot URDF
+    assert "camera_x" not in values
+    values.update(camera_x=package_robot().camera_x)
     default = sd.SmoothDockingConfig()
     assert sorted(values) == sorted(vars(default))  # every parameter documented, no stray key
     for key, value in values.items():

@@ -59,8 +59,10 @@ class MonitorConfig:
 class DockMonitorNode:
     def __init__(self):
         self.cfg = params.load(MonitorConfig, EvaluationConfig)
-        docks = load_docks(self.cfg.docks_file) if self.cfg.docks_file else None
-        self.dock = (docks or {}).get(self.cfg.dock_id) if docks else Dock(id=self.cfg.dock_id)
+        robot = params.robot_model()  # the pad lies where its receiver is when docked
+        docks = load_docks(self.cfg.docks_file, robot) if self.cfg.docks_file else None
+        self.dock = (docks or {}).get(self.cfg.dock_id) if docks else Dock(
+            id=self.cfg.dock_id, receiver_x=robot.receiver_behind_camera)
         if self.dock is None:
             raise ConfigError("dock_monitor: dock %r is not in %s" % (self.cfg.dock_id,
                                                                        self.cfg.docks_file))

@@ -106,11 +106,13 @@ class DockingNode:
         # the dock database names each dock's tag)
         frames = params.load(MeasurementConfig, ExtractionConfig, namespace="~%s/" % MEASUREMENT)
         extraction = params.load(ExtractionConfig, MeasurementConfig, namespace="~%s/" % MEASUREMENT)
-        smooth = params.load(SmoothDockingConfig, namespace="~%s/" % SMOOTH)
+        robot = params.robot_model()  # camera mount and charging receiver: the URDF's
+        smooth = params.load(SmoothDockingConfig, namespace="~%s/" % SMOOTH,
+                             defaults={"camera_x": robot.camera_x})
         docks_file = cfg.docks_file or os.path.join(rospkg.RosPack().get_path("autocharge"),
                                                     "config", "docks.yaml")
         self.charging = ChargingSignal(cfg.battery_timeout)
-        self.tasks = DockingTasks(load_docks(docks_file), cfg.controller, smooth, docking,
+        self.tasks = DockingTasks(load_docks(docks_file, robot), cfg.controller, smooth, docking,
                                   thesis_task, undocking, extraction, self.charging)
         rospy.loginfo("docking: controller %s, docks %s from %s", cfg.controller,
                       ", ".join(sorted(self.tasks.docks)), docks_file)

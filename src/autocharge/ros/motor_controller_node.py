@@ -35,7 +35,8 @@ class MotorControllerNodeConfig(WheelSpeedConfig):
 
 class MotorControllerNode:
     def __init__(self):
-        self.config = params.load(MotorControllerNodeConfig)
+        self.config = params.load(MotorControllerNodeConfig,
+                                  defaults=params.wheel_defaults(params.robot_model()))
         self.controller = WheelSpeedController(self.config)
         self.lock = threading.Lock()
         self.cmd = None         # (v [m/s], w [rad/s]) of the last cmd_vel

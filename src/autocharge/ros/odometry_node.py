@@ -60,7 +60,8 @@ def _covariance6(diag3, block3=None):
 
 class OdometryNode:
     def __init__(self):
-        self.config = params.load(OdometryNodeConfig)
+        self.config = params.load(OdometryNodeConfig,
+                                  defaults=params.wheel_defaults(params.robot_model()))
         self.odometry = Odometry(self.config)
         self.odom_pub = rospy.Publisher("odom", OdometryMsg, queue_size=10)
         self.speed_pub = rospy.Publisher("wheel_speeds", Vector3Stamped, queue_size=10)

@@ -23,11 +23,11 @@ from autocharge.extraction import DistanceAngle
 from autocharge.geometry import Pose2D, compose, wrap_angle
 from autocharge.kinematics import arc_step, body_twist, wheel_speeds
 from autocharge.pose_filter import base_in_station
+from autocharge.robot_model import from_urdf, package_robot
 from autocharge.smooth_docking import FINAL_STATES, TagMeasurement
 
-# corners of the robot's footprint in base_link [m]: chassis (urdf/robot.urdf) and wheel tyres
-FOOTPRINT = ((0.05, 0.05), (0.05, -0.05), (-0.15, 0.05), (-0.15, -0.05),
-             (0.0325, 0.083), (0.0325, -0.083), (-0.0325, 0.083), (-0.0325, -0.083))
+# corners of the robot's footprint in base_link [m]: chassis and wheel tyres of urdf/robot.urdf
+FOOTPRINT = package_robot().footprint()
 
 
 @dataclass
@@ -36,7 +36,7 @@ class KinematicConfig:
     control_period: float = 0.1        # [s] one controller update (10 Hz)
     camera_period: float = 0.1         # [s] one camera frame (10 Hz)
     latency: float = 0.1               # [s] camera frame stamp to its measurement at the controller
-    camera_x: float = 0.04             # [m] camera_link ahead of base_link
+    camera_x: float = from_urdf("camera_x")  # [m] camera_link ahead of base_link (urdf/robot.urdf)
     horizontal_fov: float = 1.0472     # [rad] 60 deg
     image_width: int = 640             # [px]
     image_height: int = 480            # [px]
@@ -44,7 +44,7 @@ class KinematicConfig:
     picture_size: float = 0.1875       # [m] tag picture edge: 0.15 black square + white margin
     max_range: float = 5.0             # [m] detection range
     max_view_angle: float = 1.22       # [rad] largest angle between tag normal and line of sight
-    wheel_separation: float = 0.14     # [m]
+    wheel_separation: float = from_urdf("wheel_separation")  # [m] (urdf/robot.urdf)
     wheel_acceleration: float = 1.0    # [m/s^2] limit on each wheel's rim-speed change
     wheel_speed_max: float = 0.3       # [m/s] rim-speed saturation
     distance_noise: float = 0.01       # [-] sigma of d relative to d
@@ -233,15 +233,17 @@ def _true_errors(world, distance_min):
     return cam.y, wrap_angle(cam.yaw - math.pi), cam.x - distance_min
 
 
-def start_pose(distance, theta, bearing, camera_x=0.04):
+def start_pose(distance, theta, bearing, camera_x=None):
     """base_link pose (station frame) for a camera ``distance`` [m] from the tag at ``theta``
     [rad] off its perpendicular line, the tag at ``bearing`` [rad] in the image (epsilon =
-    theta - bearing, as ``autocharge.benchmark``)."""
+    theta - bearing, as ``autocharge.benchmark``); ``camera_x`` [m] None: urdf/robot.urdf's."""
+    if camera_x is None:
+        camera_x = package_robot().camera_x
     return base_in_station(DistanceAngle(distance, theta, theta - bearing), camera_x)
 
 
 def sample_starts(n, seed, distance=(0.6, 3.5), theta_max=math.radians(25),
-                  bearing_max=math.radians(20), camera_x=0.04):
+                  bearing_max=math.radians(20), camera_x=None):
     """``n`` start poses drawn uniformly: distance [m] in the range, |theta| <= theta_max,
     |bearing| <= bearing_max [rad] (the issue's envelope: tag in view with a 10 deg margin)."""
     rng = np.random.default_rng(seed)

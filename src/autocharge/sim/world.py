@@ -3,8 +3,8 @@ with a velocity-controlled differential drive and a pinhole camera. No ROS here:
 node (autocharge.ros.bridge_node) publishes what this class computes.
 
 It stands in for Gazebo's gazebo_ros_diff_drive and gazebo_ros_camera plugins (thesis 4.1.2,
-4.1.3); parameters keep their meaning. World frame ``world``, z up, the wall is the plane x = 0,
-the station's front face at x = -0.04 (see urdf/station.urdf). Time is the simulation's own, in
+4.1.3); parameters keep their meaning. World frame ``world``, z up; every station where the dock
+database puts it (config/docks.yaml: the default's front face at x = -0.04, facing -x). Time is the simulation's own, in
 float seconds: ``step()`` advances it by one fixed physics step.
 """
 import dataclasses
@@ -12,6 +12,7 @@ import math
 import os
 import tempfile
 import xml.etree.ElementTree as ET
+from typing import Optional
 
 import cv2
 import numpy as np
@@ -20,6 +21,7 @@ import pybullet as p
 from autocharge import geometry, kinematics, tag_image
 from autocharge.config import ConfigError, check
 from autocharge.docks import Dock, load_docks
+from autocharge.robot_model import load_robot
 from autocharge.sim import raster
 from autocharge.sim.tag_mesh import write_tag_mesh
 
@@ -49,8 +51,8 @@ class WorldConfig:
     start_x: float = -2.5               # [m] start of base_link in world
     start_y: float = 0.0                # [m]
     start_yaw: float = 0.0              # [rad] 0 faces the station (+x)
-    wheel_separation: float = 0.14      # [m] wheel centre to centre (as the URDF)
-    wheel_diameter: float = 0.065       # [m] (as the URDF)
+    wheel_separation: Optional[float] = None  # [m] wheel centre to centre; None: the URDF's
+    wheel_diameter: Optional[float] = None    # [m] None: the robot URDF's (autocharge.robot_model)
     wheel_torque: float = 1.0           # [N m] maximum torque of each wheel's motor
     wheel_acceleration: float = 1.0     # [m/s^2] limit on each wheel's rim-speed change, 0 = none
     cmd_timeout: float = 0.5            # [s] sim time after the last command the wheels stop
@@ -77,6 +79,11 @@ class WorldConfig:
         self.start_x = check("start_x", self.start_x, -20.0, 20.0)
         self.start_y = check("start_y", self.start_y, -20.0, 20.0)
         self.start_yaw = geometry.wrap_angle(check("start_yaw", self.start_yaw))
+        robot = load_robot(self.robot_urdf)
+        if self.wheel_separation is None:
+            self.wheel_separation = robot.wheel_separation
+        if self.wheel_diameter is None:
+            self.wheel_diameter = 2.0 * robot.wheel_radius
         self.wheel_separation = check("wheel_separation", self.wheel_separation, 0.0, 2.0,
                                       low_open=True)
         self.wheel_diameter = check("wheel_diameter", self.wheel_diameter, 0.0, 1.0, low_open=True)
@@ -197,7 +204,9 @@ class World:
         self.floor = p.createMultiBody(0, floor_col, floor_vis, physicsClientId=c)
         p.changeDynamics(self.floor, -1, lateralFriction=FLOOR_FRICTION, physicsClientId=c)
 
-        self.docks = load_docks(cfg.docks_file) if cfg.docks_file else {"station": Dock()}
+        robot = load_robot(cfg.robot_urdf)  # the pads lie where its receiver is when docked
+        self.docks = load_docks(cfg.docks_file, robot) if cfg.docks_file else {
+            "station": Dock(receiver_x=robot.receiver_behind_camera)}
         self._pictures = {}
         self.stations = {}  # dock id -> pybullet body of its station
         for dock in self.docks.values():
