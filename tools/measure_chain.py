@@ -40,6 +40,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, Vector3, Vector3Stamped
 from rosgraph_msgs.msg import Log
 
+from autocharge.robot_model import package_robot
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import chain_harness as harness  # noqa: E402
 
@@ -131,7 +133,7 @@ class Chain:
             self.close()
             raise
         self.ids = self.proxy.topic_ids()
-        self.radius = rospy.get_param("/motor_controller/wheel_radius")  # [m]
+        self.radius = package_robot().wheel_radius  # [m] the URDF's, as the nodes read it
 
     def run_for(self, duration, v):
         """Command v [m/s] at 10 Hz for ``duration`` [s] of simulated time; returns the sim

@@ -37,6 +37,8 @@ from geometry_msgs.msg import Twist, Vector3, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
 
+from autocharge.robot_model import package_robot
+
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
 import chain_harness as harness  # noqa: E402
 
@@ -90,7 +92,7 @@ class ChainTest(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.radius = rospy.get_param("/motor_controller/wheel_radius")  # [m]
+        cls.radius = package_robot().wheel_radius  # [m] the URDF's, as the nodes read it
         cls.m_per_tick = 2 * math.pi * cls.radius / rospy.get_param(
             "/odometry/ticks_per_revolution")  # [m] of wheel travel per encoder tick
         cls.tmp = tempfile.mkdtemp(prefix="robot_chain_")
