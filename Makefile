@@ -29,6 +29,8 @@ APT_PACKAGES := catkin python3-catkin-pkg ros-message-generation ros-message-run
   libstd-msgs-dev libgeometry-msgs-dev python3-actionlib python3-actionlib-msgs \
   ros-actionlib-msgs libactionlib-msgs-dev python3-venv g++ cmake make \
   gcc-avr avr-libc arduino-core-avr avrdude simavr libsimavr-dev libelf-dev pkg-config
+# the sanitizer runtimes of Debian 12's g++ (12): the firmware's host fuzz test
+APT_PACKAGES += libasan8 libubsan1
 # add_rostest's CMake (catkin_make run_tests); rviz, Mesa's software GL and Xvfb: the replay
 # test opens rviz on a virtual display
 APT_PACKAGES += librostest-dev rviz libgl1-mesa-dri xvfb python3-xlib python3-std-srvs \
