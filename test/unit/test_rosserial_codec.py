@@ -270,3 +270,31 @@ def test_random_bytes_never_yield_a_bad_frame(data, cuts, step):
             else:
                 assert e.reason in codec.DROP_REASONS and e.nbytes > 0
     assert parser.buffered <= len(data)
+
+
+# The firmware's parser had two weaknesses here (a 16-bit skip counter that wrapped for
+# declared lengths 0xfffe/0xffff, and noise lengths that swallowed the frames behind them);
+# the host parser keeps every unverified byte and rescans, so it has neither.
+@pytest.mark.parametrize("length", [0xFFFD, 0xFFFE, 0xFFFF])
+def test_uint16_edge_lengths_are_too_long_at_once(length):
+    header = bytes([0xFF, 0xFE, length & 0xFF, length >> 8])
+    header += bytes([codec.checksum(header[2:4])]) + b"\x64\x00"
+    frames, dropped = parse_all(header + TIME_REQUEST)
+    assert frames == [Frame(10, bytes(8))]
+    assert dropped[0] == Dropped(codec.DROP_TOO_LONG, length + 8)  # no wrap: 65541..65543
+
+
+def test_noise_length_on_a_busy_link_loses_no_frame():
+    # a noise header for 1000 bytes (lenChk 255 - (0xe8 + 0x03) = 0x14), then 40 frames of
+    # 32 bytes back to back in 64-byte reads: the parser waits until 1008 bytes are in, finds
+    # the message checksum wrong, rescans from the byte after the 0xff and finds all 40
+    parser = FrameParser(max_payload=1024, frame_timeout=0.5)
+    frames = [codec.encode_frame(125, struct.pack("<3d", i, -i, 0.5)) for i in range(40)]
+    stream = bytes.fromhex("ff fe e8 03 14 7d 00") + b"".join(frames)
+    got, dropped = [], []
+    for i in range(0, len(stream), 64):
+        f, d = parse_all(stream[i:i + 64], parser, T0 + i * 1.7e-4)  # 57600 baud
+        got += f
+        dropped += d
+    assert got == [Frame(125, struct.pack("<3d", i, -i, 0.5)) for i in range(40)]
+    assert dropped[0].reason == codec.DROP_MESSAGE_CHECKSUM and dropped[0].nbytes == 1008

@@ -3,7 +3,10 @@
 // Same API subset as rosserial_client's NodeHandle_ (initNode, advertise, subscribe,
 // spinOnce, connected, now, log*), so a sketch builds unchanged against a generated ros_lib.
 // Differences, all on the safe side:
-//  - an incoming frame longer than INPUT_SIZE is skipped, never written past the buffer;
+//  - a header whose length checksum fails or whose length INPUT_SIZE cannot hold is a bad
+//    header: it is dropped and its bytes after the ff fe are scanned again for a frame start,
+//    so line noise costs at most the frame it hides (never written past the buffer, and never
+//    kilobytes swallowed for a noise length);
 //  - a subscriber gets a frame only if its length is exactly its message's length, and only
 //    while the link is configured (topic ids mean nothing before the host asked for them);
 //  - the output size is checked before serializing;
@@ -54,7 +57,7 @@ class NodeHandle_ : public NodeHandleBase_
 public:
   NodeHandle_()
     : configured_(false), mode_(MODE_FIRST_FF), length_(0), topic_(0), index_(0),
-      checksum_(0), skip_(0), last_byte_ms_(0), rt_time_ms_(0), sec_offset_(0),
+      checksum_(0), last_byte_ms_(0), rt_time_ms_(0), sec_offset_(0),
       nsec_offset_(0), last_sync_time_ms_(0), last_sync_receive_ms_(0)
   {
     for (int i = 0; i < MAX_PUBLISHERS; i++)
@@ -203,8 +206,7 @@ protected:
     MODE_TOPIC_L,
     MODE_TOPIC_H,
     MODE_MESSAGE,
-    MODE_MSG_CHECKSUM,
-    MODE_SKIP  // over-long frame: count its bytes away
+    MODE_MSG_CHECKSUM
   };
 
   void log(uint8_t level, const char *msg)
@@ -244,12 +246,16 @@ protected:
       mode_ = MODE_SIZE_CHECKSUM;
       break;
     case MODE_SIZE_CHECKSUM:
-      if (((checksum_ + b) & 0xff) != 0xff)
-        mode_ = MODE_FIRST_FF;  // broken length: resync
-      else if (length_ > INPUT_SIZE)
+      if (((checksum_ + b) & 0xff) != 0xff || length_ > INPUT_SIZE)
       {
-        skip_ = (uint16_t)(length_ + 3);  // topic id, payload, checksum
-        mode_ = MODE_SKIP;
+        // A bad header (noise, or a length the buffer cannot hold): drop it and scan its
+        // bytes after the ff fe again, one of them may start the real frame. Skipping the
+        // declared length instead would swallow up to 64 KiB of good frames. Three bytes
+        // cannot complete another header, so this recursion is one level deep.
+        const uint8_t rest[3] = {(uint8_t)(length_ & 0xff), (uint8_t)(length_ >> 8), b};
+        mode_ = MODE_FIRST_FF;
+        for (uint8_t i = 0; i < 3; i++)
+          parse(rest[i], now_ms);
       }
       else
         mode_ = MODE_TOPIC_L;
@@ -275,10 +281,6 @@ protected:
       mode_ = MODE_FIRST_FF;
       if (((checksum_ + b) & 0xff) == 0xff)
         return dispatch(now_ms);
-      break;
-    case MODE_SKIP:
-      if (--skip_ == 0)
-        mode_ = MODE_FIRST_FF;
       break;
     default:
       mode_ = MODE_FIRST_FF;
@@ -375,7 +377,6 @@ protected:
   uint16_t topic_;
   uint16_t index_;
   uint16_t checksum_;
-  uint16_t skip_;  // [bytes] left to discard of an over-long frame
   uint32_t last_byte_ms_;  // [ms] when the parser last got a byte
 
   // time sync
