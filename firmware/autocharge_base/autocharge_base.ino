@@ -6,6 +6,8 @@
 //              z = 0. Both edges of the 20-slot LM393 disks count: 40 ticks per wheel revolution.
 //              A single-channel encoder cannot tell the direction, so ticks take the sign of the
 //              direction last driven on that wheel.
+//   publishes  battery_voltage (std_msgs/Float32) every 1000 ms: the battery voltage [V] read
+//              on A0 through a 10k/10k divider, the mean of one sample per encoder period.
 //   subscribes motor_pwm (geometry_msgs/Vector3): x = left, y = right PWM duty -255..255,
 //              sign = direction (positive drives the robot forward).
 // Safety: PWM 0 at boot; both motors stop 500 ms after the last motor_pwm, when the link goes
@@ -14,6 +16,7 @@
 
 #include <ros.h>
 #include <geometry_msgs/Vector3.h>
+#include <std_msgs/Float32.h>
 
 // Encoders: D2/D3 are the UNO's only external interrupt pins (INT0/INT1).
 const uint8_t PIN_ENC_LEFT = 2;
@@ -25,12 +28,21 @@ const uint8_t PIN_IN2 = 5;
 const uint8_t PIN_ENB = 10;  // right motor PWM
 const uint8_t PIN_IN3 = 6;   // right motor direction
 const uint8_t PIN_IN4 = 7;
+// Battery voltage through a divider: battery + -- 10k -- A0 -- 10k -- GND.
+const uint8_t PIN_BATTERY = A0;
 
 const unsigned long ENCODER_PERIOD_MS = 100;     // [ms] wheel_encoder period (thesis 5.4.1)
 const unsigned long CMD_TIMEOUT_MS = 500;        // [ms] stop without a fresh motor_pwm
 const unsigned long WARN_PERIOD_MS = 1000;       // [ms] at most one bad-input warning per period
 const unsigned int ENCODER_MIN_EDGE_US = 500;    // [us] shorter edge intervals are glitches
 const int PWM_MAX = 255;                         // analogWrite() full scale
+// Battery: V = count * ADC_REF_V / ADC_COUNTS * BATTERY_DIVIDER. The 2S pack's 8.4 V (full)
+// reaches A0 as 4.2 V, below the 5 V reference; 9.8 mV per count at the battery.
+const float ADC_REF_V = 5.0;        // [V] ADC reference: AVcc (the default); measure the board's
+                                    // 5 V and put it here, it is the gain error of the reading
+const float BATTERY_DIVIDER = 2.0;  // [-] (R_top + R_bottom) / R_bottom = (10k + 10k) / 10k
+const float ADC_COUNTS = 1024;      // [-] 10-bit ADC: count = V_pin / ADC_REF_V * 1024
+const uint8_t BATTERY_SAMPLES = 10; // one sample per encoder period: battery_voltage each 1 s
 
 // Explicit sizes, so the RAM use stays small against the stock ros_lib too (its default
 // NodeHandle, 25/25/280/280, takes ~71% of the UNO's RAM): 2 subscribers, 2 publishers,
@@ -39,6 +51,8 @@ ros::NodeHandle_<ArduinoHardware, 2, 2, 128, 128> nh;
 
 geometry_msgs::Vector3 encoder_msg;
 ros::Publisher encoder_pub("wheel_encoder", &encoder_msg);
+std_msgs::Float32 battery_msg;
+ros::Publisher battery_pub("battery_voltage", &battery_msg);
 
 struct Wheel
 {
@@ -58,6 +72,8 @@ unsigned long last_warn_ms = 0;     // [ms]
 bool warned_once = false;
 bool cmd_active = false;            // a motor_pwm is being applied
 bool was_connected = false;
+uint16_t battery_sum = 0;           // [counts] samples of the running battery period
+uint8_t battery_n = 0;              // samples in battery_sum
 
 void countEdge(Wheel &w)
 {
@@ -129,6 +145,19 @@ void onMotorPwm(const geometry_msgs::Vector3 &cmd)
 
 ros::Subscriber<geometry_msgs::Vector3> motor_sub("motor_pwm", &onMotorPwm);
 
+// One battery sample per encoder period; every BATTERY_SAMPLES the mean goes out in volts.
+// Samples 100 ms apart fall on every phase of the motors' PWM, so the mean evens out its ripple.
+void sampleBattery()
+{
+  battery_sum += analogRead(PIN_BATTERY);  // at most 10 * 1023: fits 16 bits
+  if (++battery_n < BATTERY_SAMPLES)
+    return;
+  battery_msg.data = battery_sum * (ADC_REF_V * BATTERY_DIVIDER / (ADC_COUNTS * BATTERY_SAMPLES));
+  battery_pub.publish(&battery_msg);  // sends nothing while the link is down
+  battery_sum = 0;
+  battery_n = 0;
+}
+
 // Takes both counters and zeroes them with interrupts off, so no edge is lost or torn.
 void takeTicks(int16_t &l, int16_t &r)
 {
@@ -160,6 +189,7 @@ void setup()
   nh.getHardware()->setBaud(57600);
   nh.initNode();
   nh.advertise(encoder_pub);
+  nh.advertise(battery_pub);
   nh.subscribe(motor_sub);
   last_period_ms = millis();
 }
@@ -193,5 +223,6 @@ void loop()
     encoder_msg.y = r;
     encoder_msg.z = 0;
     encoder_pub.publish(&encoder_msg);  // sends nothing while the link is down
+    sampleBattery();
   }
 }

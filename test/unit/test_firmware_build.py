@@ -30,6 +30,8 @@ BENCH = FIRMWARE / "sim" / "build" / "base_bench"
 ELF = Path(os.environ.get("FIRMWARE_ELF", FIRMWARE / "build" / "autocharge_base.elf"))
 
 VECTOR3_MD5 = "4a842b65f413084dc2b10fb484ea7f17"
+FLOAT32_MD5 = "73fcbf46b49191e672908e50842a83d4"
+BATTERY_PERIOD = 1.0  # [s] battery_voltage period
 BUFFER_SIZE = 128  # [bytes] the firmware's input and output buffers
 RAM_LIMIT = 1536  # [bytes] 75% of the UNO's 2048
 TICKS_PER_REV = 40  # both edges of a 20-slot disk
@@ -206,8 +208,16 @@ class Bench:
         self.send(REQUEST_TOPICS)
         raw = self.next_frame()[3]
         assert raw == TIME_REQUEST, raw.hex()
-        infos = [topic_info(self.next_frame(TOPIC_PUBLISHER)[2]),
-                 topic_info(self.next_frame(TOPIC_SUBSCRIBER)[2])]
+        # the publishers' TopicInfos, then the subscriber's
+        pubs = []
+        while True:
+            _, topic, payload, _ = self.next_frame()
+            if topic == TOPIC_PUBLISHER:
+                pubs.append(topic_info(payload))
+            elif topic == TOPIC_SUBSCRIBER:
+                break
+        infos = [pubs[0], topic_info(payload)]
+        self.publishers = pubs
         self.reply_time()
         self.pub_id = infos[0]["id"]
         self.sub_id = infos[1]["id"]
@@ -341,6 +351,10 @@ def test_handshake_topics_and_rates(bench):
     assert sub == {"id": sub["id"], "name": "motor_pwm", "type": "geometry_msgs/Vector3",
                    "md5": VECTOR3_MD5, "buffer": BUFFER_SIZE}
     assert pub["id"] >= 100 and sub["id"] >= 100 and pub["id"] != sub["id"]
+    battery = bench.publishers[1]
+    assert battery == {"id": battery["id"], "name": "battery_voltage", "type": "std_msgs/Float32",
+                       "md5": FLOAT32_MD5, "buffer": BUFFER_SIZE}
+    assert len(bench.publishers) == 2 and battery["id"] not in (pub["id"], sub["id"])
 
     frames = bench.run(5.5)
     level, text = logs(frames)[0]
@@ -351,6 +365,12 @@ def test_handshake_topics_and_rates(bench):
     assert abs(rate - 1 / ENCODER_PERIOD) < RATE_TOL
     for _, x, y, z in enc:
         assert x == 0 and y == 0 and z == 0  # motors off at boot
+
+    volts = [(t, p) for t, topic, p, _ in frames if topic == battery["id"]]
+    assert all(len(p) == 4 for _, p in volts)  # float32 [V]; the bench leaves A0 at 0 V
+    assert len(volts) >= 4
+    period = (volts[-1][0] - volts[0][0]) / (len(volts) - 1)
+    assert period == pytest.approx(BATTERY_PERIOD, abs=TIMING_TOL)
 
     requests = [t for t, topic, _, raw in frames if raw == TIME_REQUEST]
     assert len(requests) == len([f for f in frames if f[1] == TOPIC_TIME]) == 2

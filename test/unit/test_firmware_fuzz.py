@@ -61,7 +61,7 @@ def test_fuzz_keeps_every_safety_rule(driver):
     # the run exercised what it claims: commands applied and refused, the link dropped by
     # TX_STOP and by the sync timeout, non-finite stops, resyncs after malformed input
     for name in ("commands_applied", "ignored_while_down", "tx_stops", "sync_timeouts",
-                 "nonfinite_stops", "resync_checked", "negotiations"):
+                 "nonfinite_stops", "resync_checked", "negotiations", "battery_frames"):
         assert int(field(summary, name)) > 0, (name, summary)
 
 

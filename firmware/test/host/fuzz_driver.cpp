@@ -15,6 +15,7 @@
 //             is accepted (a header with a good length checksum claims its declared length)
 //   link      the device's link state follows the host's traffic (topic request, TX_STOP,
 //             11 s without a time reply) and its output is whole frames with good checksums
+//   battery   battery_voltage carries the volts of the A0 reading (860 counts: 8.3984375 V)
 // usage: fuzz_driver SEED FRAMES. Prints one summary line; exit 0 when no rule was broken,
 // 1 otherwise (a sanitizer report aborts with its own exit code).
 #include <algorithm>
@@ -59,6 +60,10 @@ const uint64_t BYTE_NS = 173611;         // [ns] one byte (10 bits) at 57600 bau
 const uint64_t FRAME_GAP_US = 60000;     // [us] a pause the sketch takes for a dropped frame
                                          // (its frame timeout is 50 ms)
 const uint64_t HOST_EPOCH_S = 1700000000;  // [s] the host clock at boot
+// battery_voltage: A0 reads 860 counts; 10 samples * 860 * 5 V / 1024 / 10 * 2 (the 10k/10k
+// divider) = 8.3984375 V, exact in float
+const int BATTERY_COUNTS = 860;
+const float BATTERY_VOLTS = 8.3984375f;  // [V]
 
 struct Rng  // xorshift64*: the same sequence on every machine
 {
@@ -253,7 +258,8 @@ public:
   size_t tx_pos = 0;
   std::deque<uint64_t> time_replies_due;  // [us]
   bool answer_time = true;                // false during a silent gap
-  unsigned long topic_infos = 0, logs = 0;
+  unsigned long topic_infos = 0, logs = 0, battery_frames = 0;
+  long battery_topic = -1;  // from the device's TopicInfo
 
   void readDevice(bool connected_during)
   {
@@ -283,6 +289,21 @@ public:
         time_replies_due.push_back(shim::now_us + rng.range(0, 200000));
       if (topic == 0 || topic == 1)
         topic_infos++;
+      // TopicInfo: uint16 id, uint32 name length, name, ...
+      static const char battery_name[] = "battery_voltage";
+      if (topic == 0 && n >= 6 + sizeof(battery_name) - 1 && p[9] == sizeof(battery_name) - 1 &&
+          memcmp(p + 13, battery_name, sizeof(battery_name) - 1) == 0)
+        battery_topic = p[7] | (p[8] << 8);
+      if (topic == battery_topic)
+      {
+        float v = 0;
+        if (n == 4)
+          memcpy(&v, p + 7, 4);
+        if (n != 4 || v != BATTERY_VOLTS)
+          violate("battery", "battery_voltage of %zu bytes, %.6f V (expected %.6f V)", n, v,
+                  BATTERY_VOLTS);
+        battery_frames++;
+      }
       if (topic == TOPIC_LOG)
         logs++;
       tx_pos += n + 8;
@@ -780,6 +801,7 @@ int main(int argc, char **argv)
   Fuzzer f(seed);
   for (int p = A0; p <= A5; p++)
     shim::adc[p] = (int)f.rng.range(0, 1023);
+  shim::adc[A0] = BATTERY_COUNTS;
   f.boot();
   std::string over_long;
   f.overLongLengths(over_long);
@@ -796,10 +818,10 @@ int main(int argc, char **argv)
          " sim_time=%.1fs loops=%lu gaps=%lu max_loop=%" PRIu64 "us edges=%lu"
          " negotiations=%lu tx_stops=%lu sync_timeouts=%lu time_replies=%lu"
          " commands_applied=%lu ignored_while_down=%lu nonfinite_stops=%lu resync_checked=%lu"
-         " device_frames=%lu topic_infos=%lu logs=%lu resync_bytes:%s violations=%lu%s\n",
+         " device_frames=%lu topic_infos=%lu logs=%lu battery_frames=%lu resync_bytes:%s violations=%lu%s\n",
          seed, s.frames, s.valid, s.garbage, s.bytes, shim::now_us * 1e-6, s.loops, s.gaps,
          f.max_loop_us, s.edges, s.negotiations, s.tx_stops, s.sync_timeouts, s.time_replies,
          s.commands_applied, s.commands_ignored_down, s.stops_nonfinite, s.probes_checked,
-         s.device_frames, f.topic_infos, f.logs, over_long.c_str(), total, rules.c_str());
+         s.device_frames, f.topic_infos, f.logs, f.battery_frames, over_long.c_str(), total, rules.c_str());
   return total ? 1 : 0;
 }
