@@ -21,6 +21,7 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
 catkin_package(CATKIN_DEPENDS actionlib_msgs geometry_msgs message_runtime std_msgs)
 
 catkin_install_python(PROGRAMS
+  scripts/battery_monitor
   scripts/benchmark
   scripts/distance_angle
   scripts/dock

@@ -27,6 +27,10 @@
     <param name="port" value="$(arg port)"/>
     <param name="baud" value="$(arg baud)"/>
   </node>
+  <!-- the firmware's battery_voltage -> battery_state (charging: the docking's confirmation) -->
+  <node pkg="autocharge" type="battery_monitor" name="battery_monitor" output="screen">
+    <rosparam file="$(find autocharge)/config/battery_monitor.yaml" command="load"/>
+  </node>
 
   <include file="$(find autocharge)/launch/includes/base.launch.xml">
     <arg name="motor_controller_config" value="$(arg motor_controller_config)"/>

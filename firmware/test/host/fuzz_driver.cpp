@@ -818,10 +818,12 @@ int main(int argc, char **argv)
          " sim_time=%.1fs loops=%lu gaps=%lu max_loop=%" PRIu64 "us edges=%lu"
          " negotiations=%lu tx_stops=%lu sync_timeouts=%lu time_replies=%lu"
          " commands_applied=%lu ignored_while_down=%lu nonfinite_stops=%lu resync_checked=%lu"
-         " device_frames=%lu topic_infos=%lu logs=%lu battery_frames=%lu resync_bytes:%s violations=%lu%s\n",
+         " device_frames=%lu topic_infos=%lu logs=%lu battery_frames=%lu resync_bytes:%s"
+         " violations=%lu%s\n",
          seed, s.frames, s.valid, s.garbage, s.bytes, shim::now_us * 1e-6, s.loops, s.gaps,
          f.max_loop_us, s.edges, s.negotiations, s.tx_stops, s.sync_timeouts, s.time_replies,
          s.commands_applied, s.commands_ignored_down, s.stops_nonfinite, s.probes_checked,
-         s.device_frames, f.topic_infos, f.logs, f.battery_frames, over_long.c_str(), total, rules.c_str());
+         s.device_frames, f.topic_infos, f.logs, f.battery_frames, over_long.c_str(), total,
+         rules.c_str());
   return total ? 1 : 0;
 }
