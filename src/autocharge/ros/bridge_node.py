@@ -20,12 +20,14 @@ Publishes   /clock (rosgraph_msgs/Clock) at ~update_rate and at every camera fra
             robot's receiver is on a dock's pad (autocharge.charging, from ground truth)
             ground_truth/charging (std_msgs/Bool) the same, for evaluation
             camera/image_raw (sensor_msgs/Image, rgb8), camera/camera_info (sensor_msgs/CameraInfo)
-The state topics go out at ``~update_rate`` and at the stamp of every camera frame, before it.
+The state topics go out at ``~update_rate`` and at the stamp of every camera frame, before it;
+odom, joint_states and ground_truth/odom only while something subscribes to them. A frame is
+drawn before the wait for the answer to the last one (that answer acts from the frame's time on),
+so the render and the pipeline share the two cores.
 """
 import dataclasses
 import threading
 import time
-import warnings
 
 import numpy as np
 import rospy
@@ -42,6 +44,7 @@ from autocharge.config import ConfigError, check
 from autocharge.ros import params
 from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, numpy_to_image,
                                         sec_to_stamp)
+from autocharge.ros.publishers import sync_publisher
 from autocharge.ros.wall_timeouts import WallTimeouts
 from autocharge.sim.pacing import Pacer
 from autocharge.sim.stagetimer import StageTimer
@@ -122,16 +125,6 @@ class BridgeConfig(WorldConfig):
                                       self.battery_voltage_full, self.battery_charge_voltage_rise)
 
 
-def _sync_publisher(topic, msg_class):
-    """A publisher that writes in the caller's thread (no queue_size). rospy's queued publisher
-    hands each message to a writer thread: about 0.4 ms a message to four subscribers, against
-    0.02-0.04 ms written directly; at 240 /clock messages per sim second that matters. It also
-    keeps the order: /clock, then the state, then the image."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # rospy warns when queue_size is left out
-        return rospy.Publisher(topic, msg_class)
-
-
 def _covariance():
     c = [0.0] * 36
     for i, v in enumerate(ODOM_COVARIANCE_DIAGONAL):
@@ -168,24 +161,26 @@ class BridgeNode:
         self._first_cmd = True
         self._covariance = _covariance()
 
-        self.clock_pub = _sync_publisher("/clock", Clock)
-        self.odom_pub = _sync_publisher("odom", Odometry)
-        self.joint_pub = _sync_publisher("joint_states", JointState)
-        self.truth_pub = _sync_publisher("ground_truth/odom", Odometry)
+        self.clock_pub = sync_publisher("/clock", Clock)
+        self.odom_pub = sync_publisher("odom", Odometry)
+        self.joint_pub = sync_publisher("joint_states", JointState)
+        self.truth_pub = sync_publisher("ground_truth/odom", Odometry)
         # latched, on change only: a Bool per state update cost a write per subscriber
         self.contact_pub = rospy.Publisher("ground_truth/contact", Bool, queue_size=1, latch=True)
-        self.battery_pub = _sync_publisher("battery_state", BatteryState)
+        self.battery_pub = sync_publisher("battery_state", BatteryState)
         self.charging_pub = rospy.Publisher("ground_truth/charging", Bool, queue_size=1, latch=True)
         self.charging = cfg.charging_config()
         self.battery = charging.Battery(cfg.battery_config())
         self._charging_dock = ""            # id of the dock the robot charges on, None: none
-        self.image_pub = _sync_publisher("camera/image_raw", Image)
-        self.info_pub = _sync_publisher("camera/camera_info", CameraInfo)
-        self.tf_pub = _sync_publisher("/tf", TFMessage)  # what tf2_ros's broadcaster does
+        self.image_pub = sync_publisher("camera/image_raw", Image)
+        self.info_pub = sync_publisher("camera/camera_info", CameraInfo)
+        self.tf_pub = sync_publisher("/tf", TFMessage)  # what tf2_ros's broadcaster does
         self.tf_static = tf2_ros.StaticTransformBroadcaster()
         self.camera_info = self._camera_info()
         self.timeouts = WallTimeouts()
         self.stages = StageTimer()          # wall time per camera frame, by stage
+        self._sent = None                   # [s] perf_counter when the last frame went out
+        self.latencies = []                 # [s] wall clock from a frame to its cmd_vel
         rospy.on_shutdown(self._on_shutdown)
         # tcp_nodelay: small messages on the lockstep path must not wait for Nagle's algorithm
         self.cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1, tcp_nodelay=True)
@@ -197,6 +192,9 @@ class BridgeNode:
     # ---- input ----------------------------------------------------------------------------
     def _on_cmd(self, msg):
         v, w = msg.linear.x, msg.angular.z
+        sent, self._sent = self._sent, None
+        if sent is not None:
+            self.latencies.append(time.perf_counter() - sent)
         self._answered.set()  # any message answers a frame, even one that is then ignored
         if not geometry.all_finite(v, w):
             rospy.logwarn_throttle(WARN_PERIOD, "pybullet_bridge: received NaN/inf in cmd_vel "
@@ -239,13 +237,16 @@ class BridgeNode:
                 if frame:
                     stages.cycle()
                     next_camera += 1.0 / cfg.camera_rate
+                    # the image of t does not depend on the answer still to come (it acts
+                    # from t on): drawn while the pipeline works on the last frame
+                    rgb = self._render()
                     if outstanding is not None:  # latency 1: the last frame's answer acts now
                         self._wait_answer(outstanding)
                         outstanding = None
                         self._apply_pending(t)
                     stages.start("state")
                     self._publish_state(t)
-                    seen = self._publish_frame(t)
+                    seen = self._publish_frame(t, rgb)
                     if seen and cfg.lockstep:
                         if cfg.lockstep_latency:
                             outstanding = t
@@ -269,12 +270,21 @@ class BridgeNode:
         finally:
             world.stop()
             world.close()
-            cost = self.stages.summary()
-            if cost:
-                rospy.loginfo("pybullet_bridge: wall time per camera frame [ms] median/mean: %s"
-                              % ", ".join("%s %.2f/%.2f" % (k, m, a) for k, (m, a) in cost.items()))
+            self._log_costs()
             rospy.loginfo("pybullet_bridge: wheels stopped, pybullet disconnected at t=%.3f s",
                           world.time)
+
+    def _log_costs(self):
+        """Log where the wall time of a camera frame went, and the pipeline's latency."""
+        cost = self.stages.summary()
+        if cost:
+            rospy.loginfo("pybullet_bridge: wall time per camera frame [ms] median/mean: %s"
+                          % ", ".join("%s %.2f/%.2f" % (k, m, a) for k, (m, a) in cost.items()))
+        if self.latencies:
+            rospy.loginfo("pybullet_bridge: pipeline latency, frame out to its cmd_vel [ms] "
+                          "median/mean: %.2f/%.2f (%d frames)"
+                          % (1e3 * np.median(self.latencies), 1e3 * np.mean(self.latencies),
+                             len(self.latencies)))
 
     def _await_pipeline(self):
         """Lockstep start: keep the world frozen in its start state and send its first frame
@@ -316,18 +326,26 @@ class BridgeNode:
                 rospy.loginfo("pybullet_bridge: first cmd_vel at t=%.3f s", t)
                 self._first_cmd = False
 
-    def _publish_frame(self, t):
-        """Render and publish the frame at sim time t [s]; True when someone subscribes (so an
-        answer will come)."""
-        stamp = sec_to_stamp(t)
+    def _render(self):
+        """The camera image of the world as it is now (H, W, 3 uint8)."""
         self.stages.start("render")
         rgb = self.world.render()
+        self.stages.stop()
+        return rgb
+
+    def _publish_frame(self, t, rgb=None):
+        """Publish the frame at sim time t [s] (``rgb``: its image, rendered here if None);
+        True when someone subscribes (so an answer will come)."""
+        stamp = sec_to_stamp(t)
+        if rgb is None:
+            rgb = self._render()
         self.stages.start("image_publish")
         image = numpy_to_image(rgb, "rgb8", stamp, self.cfg.camera_frame)
         self.camera_info.header.stamp = stamp
         self._answered.clear()  # only a cmd_vel from now on answers this frame
         self.info_pub.publish(self.camera_info)  # first: a detector has it when the image comes
         self.image_pub.publish(image)
+        self._sent = time.perf_counter()
         self.stages.stop()
         # nobody sees the frame (the pipeline is not up yet): nobody can answer it
         return self.image_pub.get_num_connections() > 0
@@ -406,15 +424,19 @@ class BridgeNode:
         odom_pose = odom_pose @ world.frame_in_base(cfg.robot_base_frame)
         self.tf_pub.publish(TFMessage([self._tf(t, cfg.odometry_frame, cfg.robot_base_frame,
                                                 odom_pose)]))
-        self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, cfg.robot_base_frame,
-                                             odom_pose, odom_lin, odom_ang, self._covariance))
-        if truth:
+        # a message nobody subscribes to is not built (in a headless run nobody reads odom:
+        # the pipeline takes the odometry from tf)
+        if self.odom_pub.get_num_connections():
+            self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, cfg.robot_base_frame,
+                                                 odom_pose, odom_lin, odom_ang, self._covariance))
+        if truth and self.truth_pub.get_num_connections():
             self.truth_pub.publish(self._odometry(stamp, cfg.world_frame, "base_link", pose, lin,
                                                   ang, [0.0] * 36))
-        js = JointState(name=["left_wheel_joint", "right_wheel_joint"], position=[ql, qr],
-                        velocity=[wl, wr])
-        js.header.stamp = stamp
-        self.joint_pub.publish(js)
+        if self.joint_pub.get_num_connections():
+            js = JointState(name=["left_wheel_joint", "right_wheel_joint"], position=[ql, qr],
+                            velocity=[wl, wr])
+            js.header.stamp = stamp
+            self.joint_pub.publish(js)
         contact = world.in_contact()
         if contact != self._contact or not self._contact_sent:
             if contact != self._contact:

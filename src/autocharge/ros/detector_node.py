@@ -29,6 +29,7 @@ from autocharge.config import ConfigError, check
 from autocharge.detection import DetectionInputError, DetectorConfig, TagDetector
 from autocharge.msg import AlvarMarker, AlvarMarkers
 from autocharge.ros import params
+from autocharge.ros.publishers import sync_publisher
 from autocharge.ros.wall_timeouts import WallTimeouts, lookup_transform
 from autocharge.ros.conversions import image_to_numpy, matrix_to_pose, matrix_to_transform, \
     transform_to_matrix
@@ -117,7 +118,8 @@ class DetectorNode:
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer, tcp_nodelay=True)
         self.tf_pub = tf2_ros.TransformBroadcaster()
-        self.pub = rospy.Publisher("ar_pose_marker", AlvarMarkers, queue_size=5)
+        # written in this thread: the docking node (and a lockstep simulation) waits for it
+        self.pub = sync_publisher("ar_pose_marker", AlvarMarkers)
         self.viz_pub = rospy.Publisher("visualization_marker", Marker, queue_size=5)
         rospy.Subscriber("camera_info", CameraInfo, self.on_info, queue_size=1, tcp_nodelay=True)
         # large buff_size: with queue_size=1 rospy otherwise keeps serving old, queued images
@@ -206,13 +208,17 @@ class DetectorNode:
                 rospy.logwarn_throttle(5.0, "tag_detector: no tf %s -> %s at the image stamp, "
                                        "markers dropped: %s" % (frame, out_frame, e))
                 used = []
-        transforms = []
         for det in used:
             marker = AlvarMarker(id=det.id, confidence=det.confidence)
             marker.header = out.header
             marker.pose = PoseStamped(header=out.header,
                                       pose=matrix_to_pose(t_out_cam @ det.T_best))
             out.markers.append(marker)
+        # ar_pose_marker first: the docking node waits for it (a lockstep simulation waits for
+        # the docking node); the covariance, tf and rviz topics are for other readers
+        self.pub.publish(out)
+        transforms = []
+        for det, marker in zip(used, out.markers):
             self.publish_covariance(det, marker.pose, t_out_cam[:3, :3])
             if det.ok:  # tf has no confidence field: an untrusted rotation stays off it
                 tf = TransformStamped(transform=matrix_to_transform(det.T_best))
@@ -227,7 +233,6 @@ class DetectorNode:
                               marker.confidence)
         if transforms:
             self.tf_pub.sendTransform(transforms)
-        self.pub.publish(out)
 
     def publish_covariance(self, det, pose, rotation):
         """ar_marker_<id>/pose: the marker's pose with its covariance, in the output frame."""

@@ -46,6 +46,7 @@ from autocharge.msg import (AlvarMarkers, DockAction, DockFeedback, DockingState
                             UndockAction, UndockFeedback, UndockResult)
 from autocharge.ros import params
 from autocharge.ros.distance_angle_node import NodeConfig as MeasurementConfig
+from autocharge.ros.publishers import sync_publisher
 from autocharge.ros.tag_frames import FrameReader
 from autocharge.smooth_docking import DockingError, SmoothDockingConfig
 from autocharge.thesis_docking import ThesisTaskConfig
@@ -122,7 +123,8 @@ class DockingNode:
         self.frame_wall = time.monotonic()  # [s] wall clock of the last camera frame
         self.ready = False            # tf has been there for a control cycle
         self.ended = []               # tasks ended since the last publish (logged after it)
-        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
+        # written in this thread: a lockstep simulation waits for it
+        self.cmd_pub = sync_publisher("cmd_vel", Twist, tcp_nodelay=True)
         self.state_pub = rospy.Publisher("docking_state", DockingState, queue_size=10)
         rospy.on_shutdown(self.on_shutdown)
         self.servers = {}  # server -> the Task its execute callback runs
