@@ -12,6 +12,7 @@
   <arg name="bag" default="$(optenv HOME /tmp)/autocharge_sim_docking.bag" doc="bag file written when record:=true"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim second at 640x480)"/>
   <arg name="record_compressed" default="true" doc="record the camera as camera/image_raw/compressed (JPEG in image_transport's format, about 0.1 MB per sim second; replay.launch shows it)"/>
+  <arg name="distance_angle" default="$(arg record)" doc="run the distance_angle node (its topic is for the bag's plots; the docking node measures by itself): by default only when recording"/>
   <arg name="lockstep" default="true" doc="sim time waits for the pipeline's answer to each camera frame (load-independent results)"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
   <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
@@ -28,6 +29,7 @@
   <arg name="dock_id" default="station" doc="the dock to dock on (an id of docks_file)"/>
   <arg name="dock_on_start" default="true" doc="the docking node docks at dock_id on start-up (the demo); false = it waits for a goal (rosrun autocharge dock --id ...)"/>
   <arg name="controller" default="smooth" doc="docking controller: smooth (the default: charges from the whole envelope) or thesis (the thesis's two-phase algorithm)"/>
+  <arg name="helper_prefix" default="nice -n 10" doc="launch-prefix of the nodes off the lockstep path: niced, their wake-ups (each message they are sent) do not take a core from the bridge, the detector and the docking node"/>
   <arg name="camera_image" default="camera/image_raw" doc="image topic the detector reads (a test may put a relay between)"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -46,6 +48,7 @@
     <arg name="camera_height" value="$(arg camera_height)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="docks_file" value="$(arg docks_file)"/>
+    <arg name="helper_prefix" value="$(arg helper_prefix)"/>
   </include>
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
@@ -54,10 +57,12 @@
     <arg name="docks_file" value="$(arg docks_file)"/>
     <arg name="dock" value="$(eval dock_id if dock_on_start else '')"/>
     <arg name="camera_image" value="$(arg camera_image)"/>
+    <arg name="distance_angle" value="$(arg distance_angle)"/>
+    <arg name="distance_angle_prefix" value="$(arg helper_prefix)"/>
   </include>
 
   <node pkg="autocharge" type="dock_monitor" name="dock_monitor" output="screen"
-        required="$(arg shutdown_on_result)">
+        required="$(arg shutdown_on_result)" launch-prefix="$(arg helper_prefix)">
     <rosparam command="load" file="$(find autocharge)/config/dock_monitor.yaml"/>
     <param name="result_file" value="$(arg result_file)"/>
     <param name="shutdown_on_result" value="$(arg shutdown_on_result)"/>
@@ -68,6 +73,7 @@
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find autocharge)/rviz/docking.rviz"/>
 
+  <!-- not niced: the bridge's write of each 0.9 MB image waits for this node to read it -->
   <node if="$(eval record and record_compressed)" pkg="autocharge" type="image_compressor"
         name="image_compressor">
     <rosparam command="load" file="$(find autocharge)/config/image_compressor.yaml"/>
@@ -81,6 +87,6 @@
               camera/camera_info visualization_marker"/>
   <arg name="camera_topics" value="$(eval ('camera/image_raw/compressed ' if record_compressed else '')
                                          + ('camera/image_raw' if record_images else ''))"/>
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record" launch-prefix="$(arg helper_prefix)"
         args="-O $(arg bag) $(arg topics) $(arg camera_topics)"/>
 </launch>

@@ -16,6 +16,8 @@
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
   <arg name="dock" default="" doc="dock id to dock at as soon as the node starts; empty = wait for a dock_robot goal"/>
   <arg name="ar_pose_marker" default="ar_pose_marker" doc="AlvarMarkers topic the docking node takes its camera frames from"/>
+  <arg name="distance_angle_prefix" default="" doc="launch-prefix of the distance_angle node (the simulation nices it)"/>
+  <arg name="distance_angle" default="true" doc="run the distance_angle node (the thesis's measurement on its own topic, for the record and the plots; the docking node measures by itself)"/>
 
   <!-- Ambiguous poses (IPPE's two solutions indistinguishable, far away) are published with
        confidence 0: their position is good, their rotation may be mirrored. distance_angle uses
@@ -28,7 +30,8 @@
     <arg name="publish_ambiguous" value="true"/>
   </include>
 
-  <node pkg="autocharge" type="distance_angle" name="distance_angle" output="screen">
+  <node if="$(arg distance_angle)" pkg="autocharge" type="distance_angle" name="distance_angle" output="screen"
+        launch-prefix="$(arg distance_angle_prefix)">
     <rosparam command="load" file="$(find autocharge)/config/distance_angle.yaml"/>
     <param name="marker_id" value="$(arg marker_id)"/>
     <param name="camera_frame" value="$(arg camera_frame)"/>

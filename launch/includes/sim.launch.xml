@@ -21,6 +21,7 @@
   <arg name="seed" default="0" doc="seed of the camera noise"/>
   <arg name="sim_config" default="$(find autocharge)/config/sim.yaml" doc="bridge parameters (YAML)"/>
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
+  <arg name="helper_prefix" default="nice -n 10" doc="launch-prefix of the nodes off the lockstep path: niced, their wake-ups (each message they are sent) do not take a core from the bridge, the detector and the docking node"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find autocharge)/urdf/robot.urdf"/>
@@ -47,9 +48,11 @@
     <param name="seed" value="$(arg seed)"/>
   </node>
 
-  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"
+        launch-prefix="$(arg helper_prefix)"/>
 
-  <node pkg="robot_state_publisher" type="robot_state_publisher" name="station_state_publisher">
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="station_state_publisher"
+        launch-prefix="$(arg helper_prefix)">
     <remap from="robot_description" to="station_description"/>
     <remap from="joint_states" to="station_joint_states"/>
   </node>
