@@ -21,14 +21,9 @@
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
   <arg name="dock" default="" doc="dock id to dock at as soon as the robot starts; empty = wait for a dock_robot goal"/>
 
-  <node pkg="autocharge" type="serial_bridge" name="serial_bridge" output="screen"
-        respawn="true" respawn_delay="2">
-    <rosparam file="$(find autocharge)/config/serial_bridge.yaml" command="load"/>
-    <param name="port" value="$(arg port)"/>
-    <param name="baud" value="$(arg baud)"/>
-  </node>
-
-  <include file="$(find autocharge)/launch/includes/base.launch.xml">
+  <include file="$(find autocharge)/launch/includes/robot_base.launch.xml">
+    <arg name="port" value="$(arg port)"/>
+    <arg name="baud" value="$(arg baud)"/>
     <arg name="motor_controller_config" value="$(arg motor_controller_config)"/>
   </include>
 

@@ -28,6 +28,9 @@
   <arg name="dock_id" default="station" doc="the dock to dock on (an id of docks_file)"/>
   <arg name="dock_on_start" default="true" doc="the docking node docks at dock_id on start-up (the demo); false = it waits for a goal (rosrun autocharge dock --id ...)"/>
   <arg name="controller" default="smooth" doc="docking controller: smooth (the default: charges from the whole envelope) or thesis (the thesis's two-phase algorithm)"/>
+  <arg name="drive" default="ideal" doc="ideal: velocity-controlled wheels; firmware: the robot's firmware under simavr drives the wheels through the motor model, with the real serial_bridge, odometry and PI controller (docs/firmware_in_the_loop.md)"/>
+  <arg name="chain_config" default="$(find autocharge)/config/chain_fixed.yaml" doc="drive firmware: the drive chain (supply, motors, PI gains, dead-band feed-forward): config/chain_fixed.yaml or config/chain_thesis.yaml"/>
+  <arg name="serial_link" default="$(optenv ROS_HOME /tmp)/autocharge_base_sim" doc="drive firmware: path of the link to the simulated firmware's serial port"/>
   <arg name="camera_image" default="camera/image_raw" doc="image topic the detector reads (a test may put a relay between)"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -46,6 +49,9 @@
     <arg name="camera_height" value="$(arg camera_height)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="docks_file" value="$(arg docks_file)"/>
+    <arg name="drive" value="$(arg drive)"/>
+    <arg name="chain_config" value="$(arg chain_config)"/>
+    <arg name="serial_link" value="$(arg serial_link)"/>
   </include>
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
@@ -55,6 +61,13 @@
     <arg name="dock" value="$(eval dock_id if dock_on_start else '')"/>
     <arg name="camera_image" value="$(arg camera_image)"/>
   </include>
+
+  <!-- drive firmware: odom is the odometry node's, starting at the start pose; the thesis's
+       initial_orientation (4.2.1) is then the start heading against facing the tag -->
+  <group if="$(eval drive == 'firmware')">
+    <param name="docking/measurement/initial_orientation" value="$(arg start_yaw)"/>
+    <param name="distance_angle/initial_orientation" value="$(arg start_yaw)"/>
+  </group>
 
   <node pkg="autocharge" type="dock_monitor" name="dock_monitor" output="screen"
         required="$(arg shutdown_on_result)">

@@ -1,6 +1,7 @@
 # Builds the simavr test bench of the autocharge_base firmware (packages simavr libsimavr-dev
 # libelf-dev pkg-config).
-#   make -C firmware/sim        build/base_bench
+#   make -C firmware/sim        build/base_bench (wall-clock bench, pty) and build/base_cosim
+#                               (lockstep co-simulation slave, autocharge.sim.firmware_drive)
 BUILD   := build
 CC      ?= cc
 CFLAGS  ?= -O2 -g
@@ -8,9 +9,9 @@ CFLAGS  += -std=gnu11 -Wall -Wextra -Werror $(shell pkg-config --cflags simavr s
 LDLIBS  := $(shell pkg-config --libs simavr simavrparts) -lelf -lutil -lpthread -lm
 
 .PHONY: all clean
-all: $(BUILD)/base_bench
+all: $(BUILD)/base_bench $(BUILD)/base_cosim
 
-$(BUILD)/base_bench: base_bench.c Makefile
+$(BUILD)/%: %.c avr_base.h Makefile
 	@mkdir -p $(BUILD)
 	$(CC) $(CFLAGS) -o $@ $< $(LDLIBS)
 

@@ -36,36 +36,17 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "avr_base.h"
 #include "avr_ioport.h"
 #include "sim_avr.h"
 #include "sim_cycle_timers.h"
 #include "sim_elf.h"
 #include "uart_pty.h"
 
-#define F_CPU_HZ 16000000UL
 #define STEP_US 500         /* [us] model and pacing step */
 #define REPORT_US 100000    /* [us] STATE line period */
 #define MAX_LAG_S 0.02      /* [s] furthest the simulation falls behind the wall clock before the
                              * lag is given up (a stall pauses the MCU instead of a fast-forward) */
-
-/* ATmega328P data-space addresses of the registers the model reads. */
-#define REG_PORTB 0x25
-#define REG_PORTD 0x2B
-#define REG_TCCR1A 0x80
-#define REG_OCR1AL 0x88
-#define REG_OCR1BL 0x8A
-#define BIT_COM1A1 7
-#define BIT_COM1B1 5
-
-/* Pinout of the firmware (firmware/README.md). */
-#define PB_ENA 1  /* D9  = OC1A, left PWM  */
-#define PB_ENB 2  /* D10 = OC1B, right PWM */
-#define PD_IN1 4  /* D4 */
-#define PD_IN2 5  /* D5 */
-#define PD_IN3 6  /* D6 */
-#define PD_IN4 7  /* D7 */
-#define PD_ENC_LEFT 2   /* D2 = INT0 */
-#define PD_ENC_RIGHT 3  /* D3 = INT1 */
 
 typedef struct {
 	double supply;      /* [V] battery voltage at the L298N */
@@ -133,31 +114,9 @@ static double start_voltage(void)
 	return P.resistance * (P.friction + P.load) / P.k;
 }
 
-/* L298N channel: duty from the timer (or the plain pin level when analogWrite() gave 0 or
- * 255), direction from the IN pins; IN1 == IN2 is coast or brake, both modelled as 0 V. */
-static void read_driver(wheel_t *w, int com_bit, int ocr_reg, int en_bit, int in_a, int in_b)
-{
-	uint8_t tccr1a = avr->data[REG_TCCR1A];
-	uint8_t portb = avr->data[REG_PORTB];
-	uint8_t portd = avr->data[REG_PORTD];
-	if (tccr1a & (1 << com_bit))
-		w->duty = avr->data[ocr_reg];
-	else
-		w->duty = (portb & (1 << en_bit)) ? 255 : 0;
-	int a = (portd >> in_a) & 1, b = (portd >> in_b) & 1;
-	w->dir = (a && !b) ? 1 : ((!a && b) ? -1 : 0);
-}
-
-/* The sensor drives its line: declare D2/D3 externally driven, or simavr lets the firmware's
- * pull-up (and every later PORTD write) force them high behind the model's back. */
 static void drive_encoder_pins(void)
 {
-	avr_ioport_external_t ext;
-	memset(&ext, 0, sizeof(ext));
-	ext.name = 'D';
-	ext.mask = (1 << PD_ENC_LEFT) | (1 << PD_ENC_RIGHT);
-	ext.value = (wheels[0].level << PD_ENC_LEFT) | (wheels[1].level << PD_ENC_RIGHT);
-	avr_ioctl(avr, AVR_IOCTL_IOPORT_SET_EXTERNAL('D'), &ext);
+	avr_base_drive_encoder_pins(avr, wheels[0].level, wheels[1].level);
 }
 
 static void step_wheel(wheel_t *w, double dt)
@@ -204,8 +163,8 @@ static avr_cycle_count_t on_step(avr_t *a, avr_cycle_count_t when, void *param)
 {
 	(void)param;
 	double dt = STEP_US * 1e-6;
-	read_driver(&wheels[0], BIT_COM1A1, REG_OCR1AL, PB_ENA, PD_IN1, PD_IN2);
-	read_driver(&wheels[1], BIT_COM1B1, REG_OCR1BL, PB_ENB, PD_IN3, PD_IN4);
+	for (int i = 0; i < 2; i++)
+		avr_base_read_driver(avr, i, &wheels[i].duty, &wheels[i].dir);
 	step_wheel(&wheels[0], dt);
 	step_wheel(&wheels[1], dt);
 	step_count++;

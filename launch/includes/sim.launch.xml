@@ -22,6 +22,11 @@
   <arg name="sim_config" default="$(find autocharge)/config/sim.yaml" doc="bridge parameters (YAML)"/>
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
 
+  <arg name="drive" default="ideal" doc="ideal: velocity-controlled wheels; firmware: the firmware under simavr with the robot's own base nodes (launch/includes/robot_base.launch.xml)"/>
+  <arg name="chain_config" default="$(find autocharge)/config/chain_fixed.yaml" doc="drive firmware: YAML of the drive chain (pybullet_bridge/drive_chain, motor_controller)"/>
+  <arg name="serial_link" default="$(optenv ROS_HOME /tmp)/autocharge_base_sim" doc="drive firmware: path of the link to the simulated firmware's serial port"/>
+  <arg name="firmware" value="$(eval drive == 'firmware')"/>
+
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find autocharge)/urdf/robot.urdf"/>
   <param name="station_description" textfile="$(find autocharge)/urdf/station.urdf"/>
@@ -43,9 +48,26 @@
     <param name="camera_blur_sigma" value="$(arg camera_blur_sigma)"/>
     <param name="camera_width" value="$(arg camera_width)"/>
     <param name="camera_height" value="$(arg camera_height)"/>
-    <param name="odometry_source" value="$(arg odometry_source)"/>
+    <param name="odometry_source" value="$(eval 'external' if firmware else odometry_source)"/>
+    <param name="drive" value="$(arg drive)"/>
+    <param name="firmware_elf" value="$(find autocharge)/firmware/build/autocharge_base.elf"/>
+    <param name="firmware_harness" value="$(find autocharge)/firmware/sim/build/base_cosim"/>
+    <param name="serial_link" value="$(arg serial_link)"/>
     <param name="seed" value="$(arg seed)"/>
   </node>
+
+  <group if="$(arg firmware)">
+    <include file="$(find autocharge)/launch/includes/robot_base.launch.xml">
+      <arg name="port" value="$(arg serial_link)"/>
+      <arg name="connect_delay" value="0.0"/>
+      <arg name="respawn" value="false"/>
+    </include>
+    <node pkg="autocharge" type="battery_monitor" name="battery_monitor" output="screen">
+      <rosparam command="load" file="$(find autocharge)/config/battery_monitor.yaml"/>
+    </node>
+    <!-- last: the chain's values override the nodes' own files -->
+    <rosparam command="load" file="$(arg chain_config)"/>
+  </group>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
 

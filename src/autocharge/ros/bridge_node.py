@@ -21,6 +21,12 @@ Publishes   /clock (rosgraph_msgs/Clock) at ~update_rate and at every camera fra
             ground_truth/charging (std_msgs/Bool) the same, for evaluation
             camera/image_raw (sensor_msgs/Image, rgb8), camera/camera_info (sensor_msgs/CameraInfo)
 The state topics go out at ``~update_rate`` and at the stamp of every camera frame, before it.
+
+``~drive: firmware`` (autocharge.sim.firmware_drive): the wheels are driven by the motor model
+from the real firmware under simavr, in lockstep; its serial line is a pty under
+``~serial_link`` for the host's serial_bridge; the odometry node publishes odom from the
+firmware's ticks (``~odometry_source: external``: no odom here), the firmware's battery
+voltage gives battery_state (battery_monitor), and /clock goes out at every physics step.
 """
 import dataclasses
 import threading
@@ -43,6 +49,7 @@ from autocharge.ros import params
 from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, numpy_to_image,
                                         sec_to_stamp)
 from autocharge.ros.wall_timeouts import WallTimeouts
+from autocharge.sim.firmware_drive import F_CPU, DriveChainConfig, FirmwareDrive
 from autocharge.sim.pacing import Pacer
 from autocharge.sim.stagetimer import StageTimer
 from autocharge.sim.world import World, WorldConfig
@@ -53,6 +60,12 @@ ODOM_COVARIANCE_DIAGONAL = (1e-5, 1e-5, 1e12, 1e12, 1e12, 1e-3)
 GEOMETRY_MISMATCH = 0.001  # [m] wheel parameters further than this from the URDF are warned of
 WARN_PERIOD = 5.0          # [s] throttle of repeated warnings
 LOCKSTEP_START = 1.0       # [s] sim time a lockstep run starts at, whatever the start-up took
+FIRMWARE_BOOT = 0.2        # [s] firmware time run before the host is waited for (its setup())
+FIRMWARE_PHASE = 0.05      # [s] the run starts this long after a wheel_encoder message of the
+#                            firmware: the same phase of its 100 ms period in every run
+PREROLL_REPLY_TIMEOUT = 0.2  # [s] wall clock: wait for the host while the chain comes up
+DRIVES = ("ideal", "firmware")
+ODOMETRY_SOURCES = ("world", "encoder", "external")
 
 
 @dataclasses.dataclass
@@ -60,7 +73,13 @@ class BridgeConfig(WorldConfig):
     """World parameters plus the ROS side: rates, frames, pacing and lockstep."""
     update_rate: float = 20.0           # [Hz] odom, tf, joint_states, ground truth
     camera_rate: float = 10.0           # [Hz] camera frames (sim time)
-    odometry_source: str = "world"      # "world" (true pose) or "encoder" (wheel integration)
+    odometry_source: str = "world"      # "world" (true pose), "encoder" (wheel integration) or
+    #                                     "external" (none here: an odometry node publishes it)
+    drive: str = "ideal"                # "ideal" (velocity-controlled wheels) or "firmware"
+    firmware_elf: str = ""              # drive firmware: the firmware ELF (firmware/build/)
+    firmware_harness: str = ""          # drive firmware: firmware/sim/build/base_cosim
+    serial_link: str = ""               # drive firmware: symlink to the firmware's pty (the
+    #                                     host serial_bridge's port)
     odometry_frame: str = "odom"
     robot_base_frame: str = "base_footprint"  # child of odom: a frame of the robot URDF
     world_frame: str = "world"
@@ -91,9 +110,18 @@ class BridgeConfig(WorldConfig):
                                  low_open=True)
         self.camera_rate = check("camera_rate", self.camera_rate, 0.0, self.physics_rate,
                                  low_open=True)
-        if self.odometry_source not in ("world", "encoder"):
-            raise ConfigError("parameter odometry_source=%r must be world or encoder"
-                              % (self.odometry_source,))
+        if self.odometry_source not in ODOMETRY_SOURCES:
+            raise ConfigError("parameter odometry_source=%r must be one of %s"
+                              % (self.odometry_source, ", ".join(ODOMETRY_SOURCES)))
+        if self.drive not in DRIVES:
+            raise ConfigError("parameter drive=%r must be one of %s" % (self.drive, ", ".join(DRIVES)))
+        if self.drive == "firmware":
+            if self.odometry_source != "external":
+                raise ConfigError("parameter drive=firmware needs odometry_source=external (the "
+                                  "odometry node integrates the firmware's ticks), not %r"
+                                  % (self.odometry_source,))
+            if not self.serial_link:
+                raise ConfigError("parameter drive=firmware needs serial_link (a path)")
         self.battery_rate = check("battery_rate", self.battery_rate, 0.0, self.physics_rate,
                                   low_open=True)
         self.charging_config()
@@ -143,7 +171,10 @@ class BridgeNode:
     """Steps the world and publishes it; ``spin()`` runs until shutdown."""
 
     def __init__(self):
-        self.cfg = cfg = params.load(BridgeConfig)
+        self.cfg = cfg = params.load(BridgeConfig, subspaces=("drive_chain",))
+        self.chain = None
+        if cfg.drive == "firmware":
+            self.chain = params.load(DriveChainConfig, namespace="~drive_chain/")
         self.world = World(cfg)
         try:
             self.world.frame_in_base(cfg.robot_base_frame)
@@ -167,6 +198,23 @@ class BridgeNode:
         self._contact_sent = False
         self._first_cmd = True
         self._covariance = _covariance()
+        self._outstanding = None            # [s] stamp of a frame whose answer is still to act
+        self._encoders_since_frame = 0      # firmware wheel_encoder messages since that frame
+        self.firmware = None
+        self._mcu_base = 0.0                # [s] firmware time - world time
+        self._clock_sent = None             # [s] the last /clock published
+        self._firmware_expired = 0
+        if cfg.drive == "firmware":
+            try:
+                self.firmware = FirmwareDrive(self.chain, cfg.firmware_harness, cfg.firmware_elf,
+                                              cfg.serial_link)
+            except Exception:
+                self.world.close()
+                raise
+            self.world.set_wheel_torques((0.0, 0.0), self.chain.friction_torque)
+            rospy.loginfo("pybullet_bridge: drive firmware: %s on simavr, serial line at %s, "
+                          "supply %.2f V, dead band %.0f PWM", cfg.firmware_elf, cfg.serial_link,
+                          self.chain.supply_voltage, self.chain.deadband_pwm)
 
         self.clock_pub = _sync_publisher("/clock", Clock)
         self.odom_pub = _sync_publisher("odom", Odometry)
@@ -222,7 +270,7 @@ class BridgeNode:
                 next_camera, next_update = t0 + 1.0 / cfg.camera_rate, t0 + 1.0 / cfg.update_rate
                 next_battery = t0
             stages = self.stages
-            outstanding = None  # [s] stamp of a frame whose answer is still to act
+            firmware = self.firmware is not None
             while not (self._stopping or rospy.is_shutdown()):
                 t = world.time + self._offset
                 frame, update = t >= next_camera - half, t >= next_update - half
@@ -230,7 +278,7 @@ class BridgeNode:
                     # /clock only when something is stamped: a publish per physics step cost
                     # 0.5 ms each, a third of the lockstep loop (measured, 8 subscribers)
                     stages.start("clock")
-                    self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+                    self._publish_clock(t)
                 if t >= next_battery - half:
                     # before the frame of the same stamp: the pipeline judges a frame with the
                     # charging of its time, so that must be on its way first
@@ -239,16 +287,16 @@ class BridgeNode:
                 if frame:
                     stages.cycle()
                     next_camera += 1.0 / cfg.camera_rate
-                    if outstanding is not None:  # latency 1: the last frame's answer acts now
-                        self._wait_answer(outstanding)
-                        outstanding = None
+                    if self._outstanding is not None:  # latency 1: the last answer acts now
+                        self._wait_answer(self._outstanding)
+                        self._outstanding = None
                         self._apply_pending(t)
                     stages.start("state")
                     self._publish_state(t)
                     seen = self._publish_frame(t)
                     if seen and cfg.lockstep:
-                        if cfg.lockstep_latency:
-                            outstanding = t
+                        if cfg.lockstep_latency or firmware:
+                            self._outstanding, self._encoders_since_frame = t, 0
                         else:
                             self._wait_answer(t)
                 if update:
@@ -257,18 +305,23 @@ class BridgeNode:
                     self._publish_state(t)
                 if not (cfg.lockstep and cfg.lockstep_latency):
                     self._apply_pending(t)
+                if firmware:
+                    stages.start("firmware")
+                    self._drive_firmware(self._mcu_base + world.time, t)
                 stages.start("physics")
                 world.step()
                 stages.stop()
                 delay = pacer.update(world.time, time.monotonic())
                 if delay > 0.0:
                     time.sleep(delay)
-        except rospy.ROSException:
+        except (rospy.ROSException, RuntimeError):
             if not (self._stopping or rospy.is_shutdown()):
-                raise  # a publisher closed by the shutdown is not an error
+                raise  # a publisher (or the firmware's harness) closed by the shutdown is not an error
         finally:
             world.stop()
             world.close()
+            if self.firmware is not None:
+                self.firmware.close()
             cost = self.stages.summary()
             if cost:
                 rospy.loginfo("pybullet_bridge: wall time per camera frame [ms] median/mean: %s"
@@ -286,12 +339,16 @@ class BridgeNode:
         long the start took. Ground truth is not published while waiting. Returns the sim time
         [s] the run starts at."""
         wall0 = time.monotonic()
+        mcu = [0.0]  # [s] firmware time during the start (the world stands still)
         while not (self._stopping or rospy.is_shutdown()):
             waited = time.monotonic() - wall0
             t = LOCKSTEP_START * waited / (waited + 1.0)
-            self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+            self._publish_clock(t)
             self._publish_state(t, truth=False)
-            answered = self._publish_frame(t) and self._wait_answer(t, warn=False)
+            if self.firmware is None:
+                answered = self._publish_frame(t) and self._wait_answer(t, warn=False)
+            else:
+                answered = self._preroll_firmware(t, mcu, wall0)
             if answered or waited > self.cfg.startup_timeout:
                 if answered:
                     rospy.loginfo("pybullet_bridge: the pipeline answered the first frame after "
@@ -300,11 +357,81 @@ class BridgeNode:
                     rospy.logwarn("pybullet_bridge: no answer to the first frame within %.0f s: "
                                   "sim time starts anyway" % self.cfg.startup_timeout)
                 self._offset = LOCKSTEP_START - self.world.time
+                self._mcu_base = mcu[0] - self.world.time
                 self._apply_pending(LOCKSTEP_START)
                 return LOCKSTEP_START
             if self.image_pub.get_num_connections() == 0:
                 time.sleep(self.cfg.lockstep_timeout)
         return self.world.time
+
+    def _preroll_firmware(self, t, mcu, wall0):
+        """The firmware drive's start, the world frozen: the firmware boots (FIRMWARE_BOOT),
+        waits for the host to open the line, and runs until the host's chain answers its
+        wheel_encoder and the pipeline answers a frame (at sim time t [s]); then on to
+        FIRMWARE_PHASE after a wheel_encoder. ``mcu[0]``: the firmware time [s], advanced here.
+        True when the run may start."""
+        fw, dt = self.firmware, self.world.dt
+        if not fw.chain_up:
+            deadline = time.monotonic() + self.cfg.lockstep_timeout
+            while not fw.chain_up and time.monotonic() < deadline and not self._stopping:
+                if mcu[0] >= FIRMWARE_BOOT and not fw.host_seen:
+                    fw.poll(0.05)  # the firmware waits with its clock held: the same each run
+                    continue
+                mcu[0] += dt
+                self._drive_firmware(mcu[0], preroll=True)
+            if not fw.chain_up:
+                return False
+            rospy.loginfo("pybullet_bridge: firmware chain up after %.1f s (firmware time "
+                          "%.3f s)" % (time.monotonic() - wall0, mcu[0]))
+        if not self._publish_frame(t):
+            time.sleep(0.05)
+            return False
+        deadline = time.monotonic() + self.cfg.lockstep_timeout
+        while not self._answered.is_set() and time.monotonic() < deadline and not self._stopping:
+            mcu[0] += dt  # the firmware and its host go on: the pipeline needs their odom
+            self._drive_firmware(mcu[0], preroll=True)
+        if not self._answered.is_set():
+            return False
+        while not self._stopping:
+            since = mcu[0] - fw.last_encoder_time
+            if fw.last_encoder_time >= 0 and abs(since - FIRMWARE_PHASE) <= 0.5 * dt:
+                return True
+            mcu[0] += dt
+            self._drive_firmware(mcu[0], preroll=True)
+        return False
+
+    def _publish_clock(self, t):
+        if self._clock_sent != t:
+            self._clock_sent = t
+            self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+
+    def _drive_firmware(self, t_mcu, t=None, preroll=False):
+        """One firmware step to its time t_mcu [s] (sim time t [s]); the motor torques go to
+        the world. The host gets the clock of t before the firmware's bytes: it stamps them."""
+        fw, world = self.firmware, self.world
+        angles, speeds = world.wheel_states()
+        torques = fw.update(t_mcu, angles, speeds, self.battery.voltage,
+                            count_waits=not preroll, before_answer=self._before_host_answer,
+                            reply_timeout=PREROLL_REPLY_TIMEOUT if preroll else None,
+                            before_send=None if t is None else lambda: self._publish_clock(t))
+        world.set_wheel_torques(torques, self.chain.friction_torque)
+        if fw.expired > self._firmware_expired:
+            self._firmware_expired = fw.expired
+            self.timeouts.expired("no answer from the host to the firmware within %.1f s at "
+                                  "firmware time %.3f s: the firmware went on (lockstep)"
+                                  % (self.chain.reply_timeout, t_mcu))
+
+    def _before_host_answer(self, topics):
+        """Firmware drive: the firmware's frames about to go to the host will be answered on
+        ``topics``. Before the second wheel_encoder after a camera frame goes out, the answer to
+        that frame must be in: so the PI controller's step on it always uses that frame's
+        cmd_vel (the first one gives the docking node the odom at the frame's stamp)."""
+        if self._outstanding is None or self.firmware.topics.get("motor_pwm") not in topics:
+            return
+        self._encoders_since_frame += 1
+        if self._encoders_since_frame >= 2:
+            self._wait_answer(self._outstanding)
+            self._outstanding = None
 
     def _apply_pending(self, t):
         """Give the world the last cmd_vel received, if any."""
@@ -346,8 +473,8 @@ class BridgeNode:
     # ---- output ---------------------------------------------------------------------------
     def _publish_static(self):
         cfg = self.cfg
-        odom = (geometry.planar_transform(cfg.start_x, cfg.start_y, cfg.start_yaw)
-                if cfg.odometry_source == "encoder" else np.eye(4))
+        odom = (np.eye(4) if cfg.odometry_source == "world"
+                else geometry.planar_transform(cfg.start_x, cfg.start_y, cfg.start_yaw))
         self.tf_static.sendTransform(
             [self._tf(0.0, cfg.world_frame, d.frame, d.T_world_station())
              for d in self.world.docks.values()]
@@ -382,7 +509,8 @@ class BridgeNode:
                            power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO)
         msg.header.stamp = sec_to_stamp(t)
         msg.header.frame_id = "charging_link"
-        self.battery_pub.publish(msg)
+        if self.firmware is None:  # else the robot's firmware measures it (battery_monitor)
+            self.battery_pub.publish(msg)
 
     def _publish_state(self, t, truth=True):
         if self._last_stamp == t:  # once per stamp: tf2 rejects repeated stamps
@@ -393,7 +521,9 @@ class BridgeNode:
         (ql, qr), (wl, wr) = world.wheel_states()
         pose = world.base_pose()
         lin, ang = world.base_twist()
-        if cfg.odometry_source == "encoder":
+        if cfg.odometry_source == "external":
+            odom_pose = None
+        elif cfg.odometry_source == "encoder":
             o = world.odometry
             odom_pose = geometry.transform((o.x, o.y, world.radius),
                                            geometry.quaternion_from_yaw(o.yaw))
@@ -403,11 +533,12 @@ class BridgeNode:
             odom_pose, odom_lin, odom_ang = pose, lin, ang
         # odom's child below base_link (the twist is base_link's: the same axes, and the
         # footprint's origin only differs by the roll and pitch rates times the axle height)
-        odom_pose = odom_pose @ world.frame_in_base(cfg.robot_base_frame)
-        self.tf_pub.publish(TFMessage([self._tf(t, cfg.odometry_frame, cfg.robot_base_frame,
-                                                odom_pose)]))
-        self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, cfg.robot_base_frame,
-                                             odom_pose, odom_lin, odom_ang, self._covariance))
+        if odom_pose is not None:
+            odom_pose = odom_pose @ world.frame_in_base(cfg.robot_base_frame)
+            self.tf_pub.publish(TFMessage([self._tf(t, cfg.odometry_frame, cfg.robot_base_frame,
+                                                    odom_pose)]))
+            self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, cfg.robot_base_frame,
+                                                 odom_pose, odom_lin, odom_ang, self._covariance))
         if truth:
             self.truth_pub.publish(self._odometry(stamp, cfg.world_frame, "base_link", pose, lin,
                                                   ang, [0.0] * 36))

@@ -167,6 +167,8 @@ class World:
         self._cmd = (0.0, 0.0)                    # (v [m/s], w [rad/s]) last command
         self._cmd_time = None                     # [s] sim time of the last command
         self._rim = [0.0, 0.0]                    # [m/s] commanded left/right rim speeds
+        self._torques = None                      # ((left, right) [N m], friction [N m]) when
+        #                                           motor torques drive the wheels
         self._rng = np.random.default_rng(cfg.seed)
         self._tmp = None
         if mesh_dir is None:
@@ -336,8 +338,22 @@ class World:
         """True while the last command is younger than cmd_timeout [s]."""
         return self._cmd_time is not None and self.time - self._cmd_time < self.cfg.cmd_timeout
 
+    def set_wheel_torques(self, torques, friction):
+        """Drive the wheels by motor torques (left, right) [N m] from now on, against a Coulomb
+        friction [N m] in each wheel joint, instead of by the velocity command (the firmware
+        drive, autocharge.sim.firmware_drive)."""
+        if not geometry.all_finite(*torques, friction):
+            raise ValueError("wheel torques %r / friction %r not finite" % (torques, friction))
+        self._torques = (tuple(float(x) for x in torques), float(friction))
+
     def step(self):
         """Advance one physics step: wheel motors toward the command, physics, odometry."""
+        if self._torques is not None:
+            self._apply_torques()
+            p.stepSimulation(physicsClientId=self._client)
+            self.steps += 1
+            self.odometry.update(*self.wheel_states()[0])
+            return
         v, w = self._cmd if self.command_active() else (0.0, 0.0)
         wl, wr = kinematics.wheel_speeds(v, w, self.cfg.wheel_separation, self.radius)
         for i, target in enumerate((wl * self.radius, wr * self.radius)):
@@ -356,10 +372,23 @@ class World:
                                     forces=[self.cfg.wheel_torque] * 2,
                                     physicsClientId=self._client)
 
+    def _apply_torques(self):
+        (left, right), friction = self._torques
+        # the velocity motor held at 0 with its force limited to the friction is the friction
+        p.setJointMotorControlArray(self.robot, self.wheel_joints, p.VELOCITY_CONTROL,
+                                    targetVelocities=[0.0, 0.0], forces=[friction] * 2,
+                                    physicsClientId=self._client)
+        p.setJointMotorControlArray(self.robot, self.wheel_joints, p.TORQUE_CONTROL,
+                                    forces=[left, right], physicsClientId=self._client)
+
     def stop(self):
         """Drop the command and stop the wheel motors at once (shutdown)."""
         self._cmd_time = None
         self._rim = [0.0, 0.0]
+        if self._torques is not None:
+            self._torques = ((0.0, 0.0), self._torques[1])
+            self._apply_torques()
+            return
         self._apply_wheels()
 
     # ---- state ----------------------------------------------------------------------------

@@ -1,0 +1,40 @@
+# The drive chain as the thesis built it (5.2, 6.1): 4 x 1.2 V NiMH (4.8 V) at the L298N, no
+# dead-band feed-forward, the thesis's PI gains. Loaded by sim_docking.launch drive:=firmware
+# chain_config:=$(find autocharge)/config/chain_thesis.yaml after the nodes' own files:
+# pybullet_bridge/drive_chain is the simulated hardware (autocharge.sim.firmware_drive),
+# motor_controller the host's PI controller.
+pybullet_bridge:
+  drive_chain:
+    # Motor supply at the L298N [V]. Default 4.8.
+    supply_voltage: 4.8
+    # L298N voltage drop [V]. Default 2.0.
+    driver_drop: 2.0
+    # Motor constant at the wheel, gear included [N m/A] = [V s/rad]. Default 0.2.
+    motor_constant: 0.2
+    # Armature resistance [ohm]. Default 7.5.
+    motor_resistance: 7.5
+    # Coulomb friction in each wheel joint (gearbox) [N m]: with the values above the wheels
+    # start at PWM 101 at 7.4 V, 195 at 4.8 V. Default 0.057.
+    friction_torque: 0.057
+    # L298N channel current limit [A] (the torque limit is motor_constant times it). Default 2.0.
+    current_limit: 2.0
+    # Right motor's torque per amp against the left's [-]: two motors are never equal.
+    # Default 0.95.
+    right_motor_gain: 0.95
+    # Slots of each encoder disc; both edges count (40 ticks/rev). Default 20.
+    encoder_slots: 20
+    # Chance the LM393 sensor misses a slot (two edges lost) [-]. Default 0.
+    missed_slot_probability: 0.0
+    # Battery divider on A0: pin voltage / battery voltage [-]. Default 0.5.
+    battery_divider: 0.5
+    # Longest wall-clock wait for the host's answer to a firmware message [s]. Default 1.0.
+    reply_timeout: 1.0
+motor_controller:
+  # Dead-band feed-forward [PWM]: off, as in the thesis (its motors start at PWM 190-200). Default 0.
+  deadband_pwm: 0.0
+  # One PI step per wheel_speeds message (one per firmware period): the co-simulation answers
+  # each wheel_encoder with one motor_pwm, in lockstep [Hz]. 0 = per message.
+  rate: 0.0
+  # PI gains [PWM per rad/s], [PWM per rad]: the controller's defaults (config/motor_controller.yaml).
+  kp: 6.0
+  ki: 30.0
