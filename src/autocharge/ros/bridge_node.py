@@ -63,6 +63,7 @@ LOCKSTEP_START = 1.0       # [s] sim time a lockstep run starts at, whatever the
 FIRMWARE_BOOT = 0.2        # [s] firmware time run before the host is waited for (its setup())
 FIRMWARE_PHASE = 0.05      # [s] the run starts this long after a wheel_encoder message of the
 #                            firmware: the same phase of its 100 ms period in every run
+CLOCK_LEAD = 0.005         # [s] wall clock the /clock goes out before the firmware's bytes
 PREROLL_REPLY_TIMEOUT = 0.2  # [s] wall clock: wait for the host while the chain comes up
 DRIVES = ("ideal", "firmware")
 ODOMETRY_SOURCES = ("world", "encoder", "external")
@@ -401,9 +402,19 @@ class BridgeNode:
         return False
 
     def _publish_clock(self, t):
-        if self._clock_sent != t:
-            self._clock_sent = t
-            self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+        """/clock at t [s], once per value; True when it went out now."""
+        if self._clock_sent == t:
+            return False
+        self._clock_sent = t
+        self.clock_pub.publish(Clock(clock=sec_to_stamp(t)))
+        return True
+
+    def _clock_before_bytes(self, t):
+        """Firmware drive: the host stamps the firmware's messages with its clock when they
+        arrive; the clock and the bytes reach it on two channels (TCP, pty), so give the
+        clock a head start (CLOCK_LEAD) or the stamp may be the previous one."""
+        if self._publish_clock(t):
+            time.sleep(CLOCK_LEAD)
 
     def _drive_firmware(self, t_mcu, t=None, preroll=False):
         """One firmware step to its time t_mcu [s] (sim time t [s]); the motor torques go to
@@ -413,7 +424,7 @@ class BridgeNode:
         torques = fw.update(t_mcu, angles, speeds, self.battery.voltage,
                             count_waits=not preroll, before_answer=self._before_host_answer,
                             reply_timeout=PREROLL_REPLY_TIMEOUT if preroll else None,
-                            before_send=None if t is None else lambda: self._publish_clock(t))
+                            before_send=None if t is None else lambda: self._clock_before_bytes(t))
         world.set_wheel_torques(torques, self.chain.friction_torque)
         if fw.expired > self._firmware_expired:
             self._firmware_expired = fw.expired
