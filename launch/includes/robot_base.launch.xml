@@ -1,4 +1,4 @@
-<!-- The robot base as on the real robot: the serial bridge to the Arduino, odometry and the PI
+<!-- The robot base as on the real robot: the serial bridge to the Arduino, the battery monitor, odometry and the PI
      wheel-speed controller (base.launch.xml). robot.launch uses it on a real serial port, and
      sim_docking.launch with drive:=firmware on the pty of the simulated firmware. -->
 <launch>
@@ -15,6 +15,11 @@
     <param name="port" value="$(arg port)"/>
     <param name="baud" value="$(arg baud)"/>
     <param name="connect_delay" value="$(arg connect_delay)"/>
+  </node>
+
+  <!-- the firmware's battery_voltage -> battery_state (charging: the docking's confirmation) -->
+  <node pkg="autocharge" type="battery_monitor" name="battery_monitor" output="screen">
+    <rosparam file="$(find autocharge)/config/battery_monitor.yaml" command="load"/>
   </node>
 
   <include file="$(find autocharge)/launch/includes/base.launch.xml">

@@ -62,9 +62,6 @@
       <arg name="connect_delay" value="0.0"/>
       <arg name="respawn" value="false"/>
     </include>
-    <node pkg="autocharge" type="battery_monitor" name="battery_monitor" output="screen">
-      <rosparam command="load" file="$(find autocharge)/config/battery_monitor.yaml"/>
-    </node>
     <!-- last: the chain's values override the nodes' own files -->
     <rosparam command="load" file="$(arg chain_config)"/>
   </group>
