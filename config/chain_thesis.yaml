@@ -38,3 +38,12 @@ motor_controller:
   # PI gains [PWM per rad/s], [PWM per rad]: the controller's defaults (config/motor_controller.yaml).
   kp: 6.0
   ki: 30.0
+docking:
+  smooth:
+    # The end pose tolerances of the smooth controller, for this robot's odometry: one encoder
+    # tick on one wheel turns its heading by 2 pi r / 40 / separation = 0.036 rad, so the
+    # default 0.014 rad cannot be resolved (retry after retry). Still well inside what charging
+    # needs (0.02 m, 5 deg). [rad] Default of docking_smooth.yaml 0.014.
+    heading_tolerance: 0.04
+    # [m] lateral end tolerance. Default of docking_smooth.yaml 0.004.
+    lateral_tolerance: 0.008

@@ -50,7 +50,6 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="docks_file" value="$(arg docks_file)"/>
     <arg name="drive" value="$(arg drive)"/>
-    <arg name="chain_config" value="$(arg chain_config)"/>
     <arg name="serial_link" value="$(arg serial_link)"/>
   </include>
 
@@ -65,6 +64,8 @@
   <!-- drive firmware: odom is the odometry node's, starting at the start pose; the thesis's
        initial_orientation (4.2.1) is then the start heading against facing the tag -->
   <group if="$(eval drive == 'firmware')">
+    <!-- after the nodes' own files: the chain's values override them -->
+    <rosparam command="load" file="$(arg chain_config)"/>
     <param name="docking/measurement/initial_orientation" value="$(arg start_yaw)"/>
     <param name="distance_angle/initial_orientation" value="$(arg start_yaw)"/>
   </group>

@@ -23,7 +23,6 @@
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
 
   <arg name="drive" default="ideal" doc="ideal: velocity-controlled wheels; firmware: the firmware under simavr with the robot's own base nodes (launch/includes/robot_base.launch.xml)"/>
-  <arg name="chain_config" default="$(find autocharge)/config/chain_fixed.yaml" doc="drive firmware: YAML of the drive chain (pybullet_bridge/drive_chain, motor_controller)"/>
   <arg name="serial_link" default="$(optenv ROS_HOME /tmp)/autocharge_base_sim" doc="drive firmware: path of the link to the simulated firmware's serial port"/>
   <arg name="firmware" value="$(eval drive == 'firmware')"/>
 
@@ -62,8 +61,6 @@
       <arg name="connect_delay" value="0.0"/>
       <arg name="respawn" value="false"/>
     </include>
-    <!-- last: the chain's values override the nodes' own files -->
-    <rosparam command="load" file="$(arg chain_config)"/>
   </group>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>

@@ -60,6 +60,8 @@ def run_attempt(i, pose, a, out):
         args.append("docking_config:=" + os.path.abspath(a.docking_config))
     if a.controller:
         args.append("controller:=" + a.controller)
+    if a.drive == "firmware":
+        args += ["drive:=firmware", "chain_config:=" + os.path.abspath(a.chain_config)]
     t0 = time.monotonic()
     launch_docking(pose.x, pose.y, pose.yaw, result_file, os.path.join(out, "log", "%03d" % i),
                    args, timeout=a.time_limit * 20 + 120)
@@ -172,6 +174,11 @@ def main(argv=None):
     ap.add_argument("--docking-config", help="YAML of docking parameters (default config/docking.yaml)")
     ap.add_argument("--controller", choices=("thesis", "smooth"),
                     help="docking controller (default: as the launch file)")
+    ap.add_argument("--drive", choices=("ideal", "firmware"), default="ideal",
+                    help="ideal wheels, or the robot's firmware under simavr driving them "
+                         "(docs/firmware_in_the_loop.md; default ideal)")
+    ap.add_argument("--chain-config", default=package_file("config", "chain_fixed.yaml"),
+                    help="--drive firmware: YAML of the drive chain (default config/chain_fixed.yaml)")
     ap.add_argument("--time-limit", type=float, default=120.0, help="[s] sim time per attempt")
     ap.add_argument("--docks", default=package_file("config", "docks.yaml"),
                     help="dock database of the simulation (default config/docks.yaml)")
@@ -207,7 +214,8 @@ def main(argv=None):
     results.sort(key=lambda r: r["attempt"])
     s = bm.summarize(results)
     s.update(seed=a.seed, noise=a.noise, width=a.width, height=a.height, renderer=a.renderer,
-             controller=a.controller or "",
+             controller=a.controller or "", drive=a.drive,
+             chain_config=file_id(a.chain_config) if a.drive == "firmware" else "",
              docking_config=file_id(a.docking_config or os.path.join(ROOT, "config", "docking.yaml")),
              time_limit=a.time_limit, poses_file=file_id(a.poses) if a.poses else "",
              docks_file=file_id(a.docks), dock=a.dock,

@@ -19,9 +19,12 @@ def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None
     Returns False when it timed out. Extra ``launch_args`` are roslaunch ``name:=value``."""
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_LOG_DIR=log_dir)
+    os.makedirs(log_dir, exist_ok=True)
+    # the firmware drive's serial line: one per run, so that runs in parallel do not share it
     cmd = ["roslaunch", "-p", str(port), "autocharge", "sim_docking.launch",
            "start_x:=%.6f" % x, "start_y:=%.6f" % y, "start_yaw:=%.6f" % yaw,
-           "result_file:=" + result_file, "shutdown_on_result:=true"] + list(launch_args)
+           "result_file:=" + result_file, "shutdown_on_result:=true",
+           "serial_link:=" + os.path.join(os.path.abspath(log_dir), "base_serial")] + list(launch_args)
     try:
         subprocess.run(cmd, env=env, stdout=stdout or subprocess.DEVNULL,
                        stderr=subprocess.STDOUT, timeout=timeout)
