@@ -39,6 +39,11 @@ motor_controller:
   kp: 6.0
   ki: 30.0
 docking:
+  measurement:
+    # Wall clock a camera frame's odom lookup may wait [s]: the odometry of this robot comes at
+    # 10 Hz from the firmware, so a frame's odom is in only after the next wheel_encoder, and
+    # the co-simulation runs near real time. Default of distance_angle.yaml 0.2.
+    tf_timeout: 2.0
   smooth:
     # The end pose tolerances of the smooth controller, for this robot's odometry: one encoder
     # tick on one wheel turns its heading by 2 pi r / 40 / separation = 0.036 rad, so the
@@ -47,3 +52,10 @@ docking:
     heading_tolerance: 0.04
     # [m] lateral end tolerance. Default of docking_smooth.yaml 0.004.
     lateral_tolerance: 0.008
+    # Approaches begun again after the first [-]: this robot turns sluggishly near its dead
+    # band, so a near, off-axis start may need more than one try to line up; a retry starts
+    # from the staging pose with a fresh look at the tag. Default of docking_smooth.yaml 3.
+    max_retries: 6
+distance_angle:
+  # As docking/measurement/tf_timeout [s]. Default of distance_angle.yaml 0.2.
+  tf_timeout: 2.0
