@@ -44,9 +44,24 @@ wheel_torque: 1.0
 wheel_acceleration: 1.0
 # [s] sim time after the last cmd_vel when the wheels stop. Default 0.5.
 cmd_timeout: 0.5
-# odometry published on odom: "world" (true pose; world -> odom is identity) or "encoder"
-# (integrated wheel angles from the start pose; world -> odom is the start pose). Default world.
+# odometry published on odom: "world" (true pose; world -> odom is identity), "encoder"
+# (integrated wheel angles from the start pose; world -> odom is the start pose) or "external"
+# (none: an odometry node publishes it; world -> odom is the start pose; drive firmware needs
+# it). Default world.
 odometry_source: world
+# how the wheels are driven: "ideal" (velocity control from cmd_vel, gazebo_ros_diff_drive's
+# way) or "firmware" (the robot's firmware under simavr through the motor model, with the
+# host's serial_bridge, odometry and PI controller: docs/firmware_in_the_loop.md). Default ideal.
+drive: ideal
+# drive firmware: path of the firmware ELF (the launch sets firmware/build/autocharge_base.elf).
+# Default "".
+firmware_elf: ""
+# drive firmware: path of the co-simulation harness (the launch sets
+# firmware/sim/build/base_cosim). Default "".
+firmware_harness: ""
+# drive firmware: path of the link to the firmware's pty, the host serial_bridge's port (the
+# launch sets one). Default "".
+serial_link: ""
 # frame of odom and parent of the odom tf. Default odom.
 odometry_frame: odom
 # robot frame, child of odom (a frame of the robot URDF; REP 120: base_footprint, its root, on

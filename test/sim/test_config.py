@@ -37,7 +37,8 @@ def test_yaml_has_every_parameter_with_its_default_and_a_comment():
     ("robot_urdf", "/nonexistent/robot.urdf"), ("physics_rate", 0.0), ("wheel_torque", -1.0),
     ("camera_width", 640.5), ("camera_noise_stddev", float("nan")), ("docks_file", "/nonexistent.yaml"),
     ("camera_renderer", "opengl"), ("start_x", 25.0), ("gui", "yes"),
-    ("odometry_source", "gps"), ("lockstep_timeout", 0.0), ("update_rate", 1000.0)])
+    ("odometry_source", "gps"), ("lockstep_timeout", 0.0), ("update_rate", 1000.0),
+    ("drive", "tracks")])
 def test_bad_parameter_is_refused(field, value):
     values = dict(robot_urdf=ROBOT_URDF, station_urdf=STATION_URDF)
     values[field] = value
@@ -71,3 +72,13 @@ def test_pacer_sleeps_to_hold_the_real_time_factor():
 def test_pace_zero_never_sleeps():
     pacer = Pacer(0.0)
     assert pacer.update(0.0, 0.0) == 0.0 and pacer.update(100.0, 0.0) == 0.0
+
+
+def test_firmware_drive_needs_external_odometry_and_a_serial_link():
+    values = dict(robot_urdf=ROBOT_URDF, station_urdf=STATION_URDF, drive="firmware")
+    with pytest.raises(ConfigError, match="odometry_source"):
+        BridgeConfig(serial_link="/tmp/x", **values)
+    with pytest.raises(ConfigError, match="serial_link"):
+        BridgeConfig(odometry_source="external", **values)
+    cfg = BridgeConfig(odometry_source="external", serial_link="/tmp/x", **values)
+    assert cfg.drive == "firmware"
