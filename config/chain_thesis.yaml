@@ -40,6 +40,11 @@ motor_controller:
   ki: 30.0
 docking:
   measurement:
+    # The station's orientation from the tag's normal, not from odometry plus the start
+    # heading (the thesis's way): this robot's odometry drifts in heading (slip, 0.036 rad per
+    # tick), and a drifted orientation is never corrected by a fresh look at the tag.
+    # ("odom" or "tag") Default of distance_angle.yaml odom.
+    orientation_source: tag
     # Wall clock a camera frame's odom lookup may wait [s]: the odometry of this robot comes at
     # 10 Hz from the firmware, so a frame's odom is in only after the next wheel_encoder, and
     # the co-simulation runs near real time. Default of distance_angle.yaml 0.2.
