@@ -30,6 +30,9 @@
   <arg name="dock_on_start" default="true" doc="the docking node docks at dock_id on start-up (the demo); false = it waits for a goal (rosrun autocharge dock --id ...)"/>
   <arg name="controller" default="smooth" doc="docking controller: smooth (the default: charges from the whole envelope) or thesis (the thesis's two-phase algorithm)"/>
   <arg name="helper_prefix" default="nice -n 10" doc="launch-prefix of the nodes off the lockstep path: niced, their wake-ups (each message they are sent) do not take a core from the bridge, the detector and the docking node"/>
+  <arg name="drive" default="ideal" doc="ideal: velocity-controlled wheels; firmware: the robot's firmware under simavr drives the wheels through the motor model, with the real serial_bridge, odometry and PI controller (docs/firmware_in_the_loop.md)"/>
+  <arg name="chain_config" default="$(find autocharge)/config/chain_fixed.yaml" doc="drive firmware: the drive chain (supply, motors, PI gains, dead-band feed-forward): config/chain_fixed.yaml or config/chain_thesis.yaml"/>
+  <arg name="serial_link" default="$(optenv ROS_HOME /tmp)/autocharge_base_sim" doc="drive firmware: path of the link to the simulated firmware's serial port"/>
   <arg name="camera_image" default="camera/image_raw" doc="image topic the detector reads (a test may put a relay between)"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -49,6 +52,8 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="docks_file" value="$(arg docks_file)"/>
     <arg name="helper_prefix" value="$(arg helper_prefix)"/>
+    <arg name="drive" value="$(arg drive)"/>
+    <arg name="serial_link" value="$(arg serial_link)"/>
   </include>
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
@@ -60,6 +65,15 @@
     <arg name="distance_angle" value="$(arg distance_angle)"/>
     <arg name="distance_angle_prefix" value="$(arg helper_prefix)"/>
   </include>
+
+  <!-- drive firmware: odom is the odometry node's, starting at the start pose; the thesis's
+       initial_orientation (4.2.1) is then the start heading against facing the tag -->
+  <group if="$(eval drive == 'firmware')">
+    <!-- after the nodes' own files: the chain's values override them -->
+    <rosparam command="load" file="$(arg chain_config)"/>
+    <param name="docking/measurement/initial_orientation" value="$(arg start_yaw)"/>
+    <param name="distance_angle/initial_orientation" value="$(arg start_yaw)"/>
+  </group>
 
   <node pkg="autocharge" type="dock_monitor" name="dock_monitor" output="screen"
         required="$(arg shutdown_on_result)" launch-prefix="$(arg helper_prefix)">

@@ -23,6 +23,10 @@
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
   <arg name="helper_prefix" default="nice -n 10" doc="launch-prefix of the nodes off the lockstep path: niced, their wake-ups (each message they are sent) do not take a core from the bridge, the detector and the docking node"/>
 
+  <arg name="drive" default="ideal" doc="ideal: velocity-controlled wheels; firmware: the firmware under simavr with the robot's own base nodes (launch/includes/robot_base.launch.xml)"/>
+  <arg name="serial_link" default="$(optenv ROS_HOME /tmp)/autocharge_base_sim" doc="drive firmware: path of the link to the simulated firmware's serial port"/>
+  <arg name="firmware" value="$(eval drive == 'firmware')"/>
+
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find autocharge)/urdf/robot.urdf"/>
   <param name="station_description" textfile="$(find autocharge)/urdf/station.urdf"/>
@@ -44,9 +48,21 @@
     <param name="camera_blur_sigma" value="$(arg camera_blur_sigma)"/>
     <param name="camera_width" value="$(arg camera_width)"/>
     <param name="camera_height" value="$(arg camera_height)"/>
-    <param name="odometry_source" value="$(arg odometry_source)"/>
+    <param name="odometry_source" value="$(eval 'external' if firmware else odometry_source)"/>
+    <param name="drive" value="$(arg drive)"/>
+    <param name="firmware_elf" value="$(find autocharge)/firmware/build/autocharge_base.elf"/>
+    <param name="firmware_harness" value="$(find autocharge)/firmware/sim/build/base_cosim"/>
+    <param name="serial_link" value="$(arg serial_link)"/>
     <param name="seed" value="$(arg seed)"/>
   </node>
+
+  <group if="$(arg firmware)">
+    <include file="$(find autocharge)/launch/includes/robot_base.launch.xml">
+      <arg name="port" value="$(arg serial_link)"/>
+      <arg name="connect_delay" value="0.0"/>
+      <arg name="respawn" value="false"/>
+    </include>
+  </group>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"
         launch-prefix="$(arg helper_prefix)"/>
