@@ -48,6 +48,9 @@ def file_id(path):
         return "%s sha1:%s" % (os.path.basename(path), hashlib.sha1(f.read()).hexdigest()[:12])
 
 
+TEARDOWN = []  # launches still stopping their nodes after their result (simrun)
+
+
 def run_attempt(i, pose, a, out):
     """One docking in its own roslaunch (own master port); returns the result dict."""
     result_file = os.path.join(out, "attempt_%03d.json" % i)
@@ -64,7 +67,7 @@ def run_attempt(i, pose, a, out):
         args += ["drive:=firmware", "chain_config:=" + os.path.abspath(a.chain_config)]
     t0 = time.monotonic()
     launch_docking(pose.x, pose.y, pose.yaw, result_file, os.path.join(out, "log", "%03d" % i),
-                   args, timeout=a.time_limit * 20 + 120)
+                   args, timeout=a.time_limit * 20 + 120, teardown=TEARDOWN)
     r = {"result": "broken"}
     if os.path.exists(result_file):
         with open(result_file) as f:
@@ -210,6 +213,8 @@ def main(argv=None):
         for f in as_completed(futures):
             results.append(f.result())
             progress(len(results), len(indices), sum(r["result"] == "charged" for r in results), t0)
+    for proc in TEARDOWN:
+        proc.wait()
     sys.stderr.write("\n")
     results.sort(key=lambda r: r["attempt"])
     s = bm.summarize(results)
