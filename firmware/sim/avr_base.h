@@ -5,11 +5,14 @@
 #ifndef AUTOCHARGE_AVR_BASE_H
 #define AUTOCHARGE_AVR_BASE_H
 
+#include <stdarg.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "avr_ioport.h"
 #include "sim_avr.h"
+#include "sim_elf.h"
 
 #define F_CPU_HZ 16000000UL
 
@@ -62,6 +65,36 @@ static inline void avr_base_drive_encoder_pins(avr_t *avr, int level_left, int l
 	ext.mask = (1 << PD_ENC_LEFT) | (1 << PD_ENC_RIGHT);
 	ext.value = (level_left << PD_ENC_LEFT) | (level_right << PD_ENC_RIGHT);
 	avr_ioctl(avr, AVR_IOCTL_IOPORT_SET_EXTERNAL('D'), &ext);
+}
+
+/* simavr's own messages go to stderr: the harnesses' stdout carries their line protocols. */
+static inline void avr_base_logger(avr_t *a, const int level, const char *format, va_list ap)
+{
+	if (!a || level <= a->log)
+		vfprintf(stderr, format, ap);
+}
+
+/* The ATmega328P at 16 MHz with the firmware ELF at elf_path loaded, simavr's log on stderr;
+ * NULL (and a message naming prog) when the ELF cannot be read. */
+static inline avr_t *avr_base_make(const char *prog, const char *elf_path)
+{
+	avr_global_logger_set(avr_base_logger);
+	elf_firmware_t fw;
+	memset(&fw, 0, sizeof(fw));
+	if (elf_read_firmware(elf_path, &fw) != 0) {
+		fprintf(stderr, "%s: cannot read firmware %s\n", prog, elf_path);
+		return NULL;
+	}
+	avr_t *avr = avr_make_mcu_by_name("atmega328p");
+	if (!avr) {
+		fprintf(stderr, "%s: simavr has no atmega328p\n", prog);
+		return NULL;
+	}
+	avr_init(avr);
+	avr->log = LOG_ERROR;
+	avr_load_firmware(avr, &fw);
+	avr->frequency = F_CPU_HZ;
+	return avr;
 }
 
 #endif

@@ -28,7 +28,6 @@
 #include <getopt.h>
 #include <math.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -100,13 +99,6 @@ static double wall_seconds(void)
 static double sim_seconds(void)
 {
 	return (double)avr->cycle / (double)F_CPU_HZ;
-}
-
-/* simavr's own messages go to stderr: stdout carries the line protocol above. */
-static void bench_logger(avr_t *a, const int level, const char *format, va_list ap)
-{
-	if (!a || level <= a->log)
-		vfprintf(stderr, format, ap);
 }
 
 static double start_voltage(void)
@@ -289,22 +281,9 @@ int main(int argc, char **argv)
 	sigaction(SIGTERM, &sa, NULL);
 	signal(SIGPIPE, SIG_IGN);
 
-	avr_global_logger_set(bench_logger);
-	elf_firmware_t fw;
-	memset(&fw, 0, sizeof(fw));
-	if (elf_read_firmware(elf_path, &fw) != 0) {
-		fprintf(stderr, "base_bench: cannot read firmware %s\n", elf_path);
+	avr = avr_base_make("base_bench", elf_path);
+	if (!avr)
 		return 1;
-	}
-	avr = avr_make_mcu_by_name("atmega328p");
-	if (!avr) {
-		fprintf(stderr, "base_bench: simavr has no atmega328p\n");
-		return 1;
-	}
-	avr_init(avr);
-	avr->log = LOG_ERROR;
-	avr_load_firmware(avr, &fw);
-	avr->frequency = F_CPU_HZ;
 
 	/* uart_pty prints its own notes on stdout: send them to stderr. */
 	fflush(stdout);

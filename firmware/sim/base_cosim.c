@@ -32,7 +32,6 @@
 #include "avr_uart.h"
 #include "sim_avr.h"
 #include "sim_elf.h"
-#include <stdarg.h>
 
 #define BAUD 57600
 #define CYCLES_PER_CHAR ((double)F_CPU_HZ * 10.0 / BAUD) /* start + 8 data + stop bits */
@@ -71,13 +70,6 @@ static void on_xoff(struct avr_irq_t *irq, uint32_t value, void *param)
 	(void)value;
 	(void)param;
 	rx_xoff = 1;
-}
-
-/* simavr's own messages go to stderr: stdout carries the line protocol. */
-static void cosim_logger(avr_t *a, const int lvl, const char *format, va_list ap)
-{
-	if (!a || lvl <= a->log)
-		vfprintf(stderr, format, ap);
 }
 
 static void fail(const char *what)
@@ -189,22 +181,9 @@ int main(int argc, char **argv)
 		fprintf(stderr, "usage: base_cosim FIRMWARE.elf\n");
 		return 2;
 	}
-	avr_global_logger_set(cosim_logger);
-	elf_firmware_t fw;
-	memset(&fw, 0, sizeof(fw));
-	if (elf_read_firmware(argv[1], &fw) != 0) {
-		fprintf(stderr, "base_cosim: cannot read firmware %s\n", argv[1]);
+	avr = avr_base_make("base_cosim", argv[1]);
+	if (!avr)
 		return 1;
-	}
-	avr = avr_make_mcu_by_name("atmega328p");
-	if (!avr) {
-		fprintf(stderr, "base_cosim: simavr has no atmega328p\n");
-		return 1;
-	}
-	avr_init(avr);
-	avr->log = LOG_ERROR;
-	avr_load_firmware(avr, &fw);
-	avr->frequency = F_CPU_HZ;
 	avr->vcc = avr->avcc = avr->aref = 5000;  /* [mV] the UNO's 5 V rail: analogRead's reference */
 
 	/* no console echo, and no sleeping in simavr while the firmware polls an empty UART: the
