@@ -48,11 +48,9 @@ def file_id(path):
         return "%s sha1:%s" % (os.path.basename(path), hashlib.sha1(f.read()).hexdigest()[:12])
 
 
-TEARDOWN = []  # launches still stopping their nodes after their result (simrun)
-
-
-def run_attempt(i, pose, a, out):
-    """One docking in its own roslaunch (own master port); returns the result dict."""
+def run_attempt(i, pose, a, out, teardown):
+    """One docking in its own roslaunch (own master port); returns the result dict. The launch,
+    still stopping its nodes, is appended to ``teardown`` (simrun) for the caller to wait for."""
     result_file = os.path.join(out, "attempt_%03d.json" % i)
     if os.path.exists(result_file):
         os.remove(result_file)
@@ -67,7 +65,7 @@ def run_attempt(i, pose, a, out):
         args += ["drive:=firmware", "chain_config:=" + os.path.abspath(a.chain_config)]
     t0 = time.monotonic()
     launch_docking(pose.x, pose.y, pose.yaw, result_file, os.path.join(out, "log", "%03d" % i),
-                   args, timeout=a.time_limit * 20 + 120, teardown=TEARDOWN)
+                   args, timeout=a.time_limit * 20 + 120, teardown=teardown)
     r = {"result": "broken"}
     if os.path.exists(result_file):
         with open(result_file) as f:
@@ -208,12 +206,13 @@ def main(argv=None):
     if a.shard:
         indices = bm.shard_indices(len(poses), bm.parse_shard(a.shard))
     results, t0 = [], time.monotonic()
+    teardown = []  # launches still stopping their nodes after their result
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        futures = [pool.submit(run_attempt, i, poses[i], a, out) for i in indices]
+        futures = [pool.submit(run_attempt, i, poses[i], a, out, teardown) for i in indices]
         for f in as_completed(futures):
             results.append(f.result())
             progress(len(results), len(indices), sum(r["result"] == "charged" for r in results), t0)
-    for proc in TEARDOWN:
+    for proc in teardown:
         proc.wait()
     sys.stderr.write("\n")
     results.sort(key=lambda r: r["attempt"])

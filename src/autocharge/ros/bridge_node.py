@@ -29,7 +29,8 @@ so the render and the pipeline share the two cores.
 from the real firmware under simavr, in lockstep; its serial line is a pty under
 ``~serial_link`` for the host's serial_bridge; the odometry node publishes odom from the
 firmware's ticks (``~odometry_source: external``: no odom here), the firmware's battery
-voltage gives battery_state (battery_monitor), and /clock goes out at every physics step.
+voltage gives battery_state (battery_monitor), and /clock also goes out before every byte the
+firmware sends (the host stamps the firmware's messages with it).
 """
 import dataclasses
 import threading
@@ -52,7 +53,7 @@ from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, num
                                         sec_to_stamp)
 from autocharge.ros.publishers import sync_publisher
 from autocharge.ros.wall_timeouts import WallTimeouts
-from autocharge.sim.firmware_drive import F_CPU, DriveChainConfig, FirmwareDrive
+from autocharge.sim.firmware_drive import COMMAND_TOPIC, DriveChainConfig, FirmwareDrive
 from autocharge.sim.pacing import Pacer
 from autocharge.sim.stagetimer import StageTimer
 from autocharge.sim.world import World, WorldConfig
@@ -447,7 +448,7 @@ class BridgeNode:
         ``topics``. Before the second wheel_encoder after a camera frame goes out, the answer to
         that frame must be in: so the PI controller's step on it always uses that frame's
         cmd_vel (the first one gives the docking node the odom at the frame's stamp)."""
-        if self._outstanding is None or self.firmware.topics.get("motor_pwm") not in topics:
+        if self._outstanding is None or self.firmware.topics.get(COMMAND_TOPIC) not in topics:
             return
         self._encoders_since_frame += 1
         if self._encoders_since_frame >= 2:

@@ -356,13 +356,19 @@ class World:
         self._torques = (tuple(float(x) for x in torques), float(friction))
 
     def step(self):
-        """Advance one physics step: wheel motors toward the command, physics, odometry."""
+        """Advance one physics step: wheel motors toward the command (or the motor torques),
+        physics, odometry."""
         if self._torques is not None:
             self._apply_torques()
-            p.stepSimulation(physicsClientId=self._client)
-            self.steps += 1
-            self.odometry.update(*self.wheel_states()[0])
-            return
+        else:
+            self._ramp_rims()
+            self._apply_wheels()
+        p.stepSimulation(physicsClientId=self._client)
+        self.steps += 1
+        self.odometry.update(*self.wheel_states()[0])
+
+    def _ramp_rims(self):
+        """The rim speeds [m/s] one step closer to the command's (zero once it timed out)."""
         v, w = self._cmd if self.command_active() else (0.0, 0.0)
         wl, wr = kinematics.wheel_speeds(v, w, self.cfg.wheel_separation, self.radius)
         for i, target in enumerate((wl * self.radius, wr * self.radius)):
@@ -370,10 +376,6 @@ class World:
             if a > 0.0:  # gazebo_ros_diff_drive's wheel_acceleration: rim speed ramps at a
                 target = self._rim[i] + max(-a * self.dt, min(a * self.dt, target - self._rim[i]))
             self._rim[i] = target
-        self._apply_wheels()
-        p.stepSimulation(physicsClientId=self._client)
-        self.steps += 1
-        self.odometry.update(*self.wheel_states()[0])
 
     def _apply_wheels(self):
         p.setJointMotorControlArray(self.robot, self.wheel_joints, p.VELOCITY_CONTROL,
