@@ -212,8 +212,8 @@ def main(argv=None):
         for f in as_completed(futures):
             results.append(f.result())
             progress(len(results), len(indices), sum(r["result"] == "charged" for r in results), t0)
-    for proc in teardown:
-        proc.wait()
+    for launch in teardown:
+        launch.wait()
     sys.stderr.write("\n")
     results.sort(key=lambda r: r["attempt"])
     s = bm.summarize(results)

@@ -1,20 +1,26 @@
 """One simulated docking run as a child process: roslaunch of launch/sim_docking.launch with
-its own ROS master on a free port, so several runs can go at once. Shared by ``run_demo`` and
-``benchmark`` (no rospy here: it only starts processes)."""
+its own ROS master on a reserved port (autocharge.masterport), so several runs can go at once.
+Shared by ``run_demo`` and ``benchmark`` (no rospy here: it only starts processes)."""
 import json
 import os
-import socket
 import subprocess
 import time
+
+from autocharge.masterport import MasterPort
 
 POLL = 0.2  # [s] wall clock between two looks at the run
 
 
-def free_port():
-    """A TCP port free on the loopback interface now."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+class Teardown:
+    """A launch still stopping its nodes after its result; its master port stays reserved
+    until it has ended."""
+
+    def __init__(self, proc, port):
+        self.proc, self.port = proc, port
+
+    def wait(self):
+        self.proc.wait()
+        self.port.release()
 
 
 def _result_written(path):
@@ -34,11 +40,11 @@ def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None
     ``teardown``: a list; when given, the call returns as soon as the result is written and
     appends the launch, still stopping its nodes (about 1.5 s), for the caller to wait for
     later: the next run need not wait for it."""
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_LOG_DIR=log_dir)
+    port = MasterPort()
+    env = dict(os.environ, ROS_MASTER_URI=port.uri, ROS_LOG_DIR=log_dir)
     os.makedirs(log_dir, exist_ok=True)
     # the firmware drive's serial line: one per run, so that runs in parallel do not share it
-    cmd = ["roslaunch", "-p", str(port), "autocharge", "sim_docking.launch",
+    cmd = ["roslaunch", "-p", str(port.port), "autocharge", "sim_docking.launch",
            "start_x:=%.6f" % x, "start_y:=%.6f" % y, "start_yaw:=%.6f" % yaw,
            "result_file:=" + result_file, "shutdown_on_result:=true",
            "serial_link:=" + os.path.join(os.path.abspath(log_dir), "base_serial")] + list(launch_args)
@@ -48,13 +54,15 @@ def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None
     while True:
         try:
             proc.wait(timeout=POLL)
+            port.release()
             return True
         except subprocess.TimeoutExpired:
             pass
         if teardown is not None and _result_written(result_file):
-            teardown.append(proc)
+            teardown.append(Teardown(proc, port))
             return True
         if deadline is not None and time.monotonic() > deadline:
             proc.kill()
             proc.wait()
+            port.release()
             return False

@@ -19,7 +19,8 @@ import yaml
 from Xlib import X, display
 
 from autocharge.image_codec import decompress
-from autocharge.simrun import free_port, launch_docking
+from autocharge.masterport import MasterPort
+from autocharge.simrun import launch_docking
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RVIZ_CONFIG = os.path.join(ROOT, "rviz", "docking.rviz")
@@ -82,13 +83,13 @@ def replay(bag, tmp_path_factory):
     with os.fdopen(r) as f:  # the display's number and a newline, once it accepts clients
         disp = ":" + f.readline().strip()
     assert disp != ":", open(str(top / "xvfb.log")).read()
-    port = free_port()
-    uri = "http://127.0.0.1:%d" % port
+    port = MasterPort()  # held until the launch has ended
+    uri = port.uri
     env = dict(os.environ, DISPLAY=disp, ROS_MASTER_URI=uri, ROS_LOG_DIR=str(top / "log"),
                ROS_HOME=str(top / "ros"))
     out = str(top / "replay.log")
     with open(out, "w") as log:
-        launch = subprocess.Popen(["roslaunch", "-p", str(port), "autocharge", "replay.launch",
+        launch = subprocess.Popen(["roslaunch", "-p", str(port.port), "autocharge", "replay.launch",
                                    "bag:=" + bag, "pause:=true"], env=env, stdout=log,
                                   stderr=subprocess.STDOUT, start_new_session=True)
     try:
@@ -120,6 +121,7 @@ def replay(bag, tmp_path_factory):
         except subprocess.TimeoutExpired:
             os.killpg(launch.pid, signal.SIGKILL)
             launch.wait()
+        port.release()
         xvfb.terminate()
         xvfb.wait()
     cv2.imwrite(str(top / "screenshot.png"), cv2.cvtColor(shot, cv2.COLOR_RGB2BGR))
