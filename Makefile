@@ -35,6 +35,9 @@ APT_PACKAGES += libasan8 libubsan1
 # test opens rviz on a virtual display
 APT_PACKAGES += librostest-dev rviz libgl1-mesa-dri xvfb python3-xlib python3-std-srvs \
   ros-std-srvs
+# stress-ng: the load beside the reliability runs (docs/testing.md: make test and the demo
+# under `stress-ng --cpu 2`)
+APT_PACKAGES += stress-ng
 # Debian's OpenCV (4.6, the rosdep key python3-opencv's): test/unit/test_opencv_legacy.py
 # runs the tag code on it, outside the venv
 APT_PACKAGES += python3-opencv

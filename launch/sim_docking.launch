@@ -23,6 +23,7 @@
   <arg name="seed" default="0" doc="seed of the camera noise"/>
   <arg name="result_file" default="" doc="JSON file the monitor writes the run's result to"/>
   <arg name="shutdown_on_result" default="false" doc="end the launch when the run has ended"/>
+  <arg name="started_file" default="" doc="file the monitor writes when the docking has started (a launch that ends without it broke during start-up)"/>
   <arg name="time_limit" default="120.0" doc="[s] sim time allowed for the docking"/>
   <arg name="docking_config" default="$(find autocharge)/config/docking.yaml" doc="docking parameters (YAML)"/>
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database: the stations, their tags and charging pads"/>
@@ -80,6 +81,7 @@
     <rosparam command="load" file="$(find autocharge)/config/dock_monitor.yaml"/>
     <param name="result_file" value="$(arg result_file)"/>
     <param name="shutdown_on_result" value="$(arg shutdown_on_result)"/>
+    <param name="started_file" value="$(arg started_file)"/>
     <param name="time_limit" value="$(arg time_limit)"/>
     <param name="docks_file" value="$(arg docks_file)"/>
     <param name="dock_id" value="$(arg dock_id)"/>

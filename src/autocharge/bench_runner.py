@@ -22,7 +22,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from autocharge import benchmark as bm
 from autocharge.docks import load_docks, station_outline
 from autocharge.robot_model import package_file
-from autocharge.simrun import launch_docking
+from autocharge.simrun import launch_retrying
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -64,22 +64,34 @@ def run_attempt(i, pose, a, out, teardown):
     if a.drive == "firmware":
         args += ["drive:=firmware", "chain_config:=" + os.path.abspath(a.chain_config)]
     t0 = time.monotonic()
-    launch_docking(pose.x, pose.y, pose.yaw, result_file, os.path.join(out, "log", "%03d" % i),
-                   args, timeout=a.time_limit * 20 + 120, teardown=teardown)
-    r = {"result": "broken"}
-    if os.path.exists(result_file):
+    end, causes = launch_retrying(pose.x, pose.y, pose.yaw, result_file,
+                                  os.path.join(out, "log", "%03d" % i), args,
+                                  timeout=a.time_limit * 20 + 120, retries=a.retries,
+                                  teardown=teardown)
+    docked_at_all = end.status == "result" or end.started  # the last try reached the docking
+    if end.status == "result":
         with open(result_file) as f:
             r = json.load(f)
+    elif end.started:  # the docking stack itself broke: a failed docking
+        r = {"result": "broken", "cause": end.cause or "the launch %s" % end.status}
+    else:  # every try broke before the docking started: outside the docking's statistics
+        r = {"result": bm.INFRASTRUCTURE, "cause": causes[-1]}
+    # tries after the first; the causes of those that broke in start-up
+    r.update(retries=len(causes) - (0 if docked_at_all else 1), retry_causes=causes)
     r.update(attempt=i, start=pose._asdict(), wall_time=time.monotonic() - t0)
     with open(result_file, "w") as f:
         json.dump(r, f, indent=1)
     return r
 
 
-def progress(done, n, ok, t0):
+def progress(results, n, t0):
+    done = len(results)
+    ok = sum(r["result"] == "charged" for r in results)
+    retried = sum(r.get("retries", 0) for r in results)
     eta = (time.monotonic() - t0) / done * (n - done) if done else float("nan")
     bar = "#" * int(30 * done / n)
-    sys.stderr.write("\r[%-30s] %d/%d charged %.0f%% ETA %4.0f s" % (bar, done, n, 100.0 * ok / done, eta))
+    sys.stderr.write("\r[%-30s] %d/%d charged %.0f%% retried %d ETA %4.0f s"
+                     % (bar, done, n, 100.0 * ok / done, retried, eta))
     sys.stderr.flush()
 
 
@@ -137,6 +149,11 @@ def report(s, results, out, docks_file):
                              100 * s["stopped_rate"]))
     print("wall-clock waits expired: %d in %d attempts (0: the run did not depend on load)"
           % (s["wall_timeouts"], s["attempts_with_wall_timeouts"]))
+    print("launches that broke in start-up and were tried again: %d in %d attempts; attempts "
+          "that never reached the docking (infrastructure, not counted above): %d"
+          % (s.get("retries", 0), s.get("attempts_retried", 0), s.get("infrastructure", 0)))
+    for cause in s.get("infrastructure_causes", []):
+        print("  infrastructure: %s" % cause)
     print(bm.summary_line(s))
 
 
@@ -181,6 +198,9 @@ def main(argv=None):
     ap.add_argument("--chain-config", default=package_file("config", "chain_fixed.yaml"),
                     help="--drive firmware: YAML of the drive chain (default config/chain_fixed.yaml)")
     ap.add_argument("--time-limit", type=float, default=120.0, help="[s] sim time per attempt")
+    ap.add_argument("--retries", type=int, default=2,
+                    help="tries again of an attempt whose launch broke before the docking "
+                         "started (master, node start-up); default 2")
     ap.add_argument("--docks", default=package_file("config", "docks.yaml"),
                     help="dock database of the simulation (default config/docks.yaml)")
     ap.add_argument("--dock", help="id of the dock to dock on (default: the database's first)")
@@ -211,7 +231,7 @@ def main(argv=None):
         futures = [pool.submit(run_attempt, i, poses[i], a, out, teardown) for i in indices]
         for f in as_completed(futures):
             results.append(f.result())
-            progress(len(results), len(indices), sum(r["result"] == "charged" for r in results), t0)
+            progress(results, len(indices), t0)
     for launch in teardown:
         launch.wait()
     sys.stderr.write("\n")

@@ -137,10 +137,17 @@ def stats(values):
     return Stats(float(np.median(v)), float(np.percentile(v, 95)), float(v.max()))
 
 
+INFRASTRUCTURE = "infrastructure"  # result of an attempt whose every try broke in start-up
+
+
 def summarize(results):
     """Summary dict of per-attempt result dicts (keys as dock_monitor's JSON). Success is
     charged; the thesis's "stopped" criterion is counted beside it; the errors are over every
-    attempt that ended stopped (charged or not)."""
+    attempt that ended stopped (charged or not). Attempts that never reached the docking
+    (result ``infrastructure``: the launch broke in start-up on every try) are counted apart,
+    outside ``attempts`` and so outside success_rate's denominator."""
+    broken_start = [r for r in results if r.get("result") == INFRASTRUCTURE]
+    results = [r for r in results if r.get("result") != INFRASTRUCTURE]
     n = len(results)
     charged = [r for r in results if r.get("result") == "charged"]
     stopped = [r for r in results if r.get("docked")]
@@ -160,6 +167,10 @@ def summarize(results):
     out["real_time_factor"] = stats([r.get("real_time_factor") for r in results]).median
     out["wall_timeouts"] = sum(int(r.get("wall_timeouts", 0) or 0) for r in results)
     out["attempts_with_wall_timeouts"] = sum(1 for r in results if r.get("wall_timeouts"))
+    out["infrastructure"] = len(broken_start)
+    out["infrastructure_causes"] = [r.get("cause", "") for r in broken_start]
+    out["retries"] = sum(int(r.get("retries", 0) or 0) for r in results + broken_start)
+    out["attempts_retried"] = sum(1 for r in results + broken_start if r.get("retries"))
     return out
 
 
@@ -212,8 +223,11 @@ def merge_results(shard_summaries, shard_results):
 
 
 def summary_line(s):
-    """The benchmark's last line, one machine-readable summary; success = charged."""
+    """The benchmark's last line, one machine-readable summary; success = charged. Attempts
+    that broke in start-up on every try are appended as ``infrastructure N`` when there are
+    any (so a run without them prints the line of earlier versions)."""
     deg = math.degrees
+    extra = " infrastructure %d" % s["infrastructure"] if s.get("infrastructure") else ""
     return ("benchmark: attempts %d charged %d success_rate %.3f ci95 %.3f-%.3f "
             "lateral_mm_median %.1f lateral_mm_p95 %.1f heading_deg_median %.2f "
             "heading_deg_p95 %.2f distance_mm_median %.1f real_time_factor %.2f"
@@ -221,4 +235,4 @@ def summary_line(s):
                s["success_ci95"][1], s["lateral_error"]["median"] * 1e3,
                s["lateral_error"]["p95"] * 1e3, deg(s["heading_error"]["median"]),
                deg(s["heading_error"]["p95"]), s["distance_error"]["median"] * 1e3,
-               s["real_time_factor"]))
+               s["real_time_factor"])) + extra

@@ -1,14 +1,19 @@
 """One simulated docking run as a child process: roslaunch of launch/sim_docking.launch with
 its own ROS master on a reserved port (autocharge.masterport), so several runs can go at once.
 Shared by ``run_demo`` and ``benchmark`` (no rospy here: it only starts processes)."""
+import glob
 import json
 import os
+import signal
 import subprocess
 import time
+from typing import NamedTuple
 
 from autocharge.masterport import MasterPort
+from autocharge.robot_model import package_file
 
 POLL = 0.2  # [s] wall clock between two looks at the run
+STOP_GRACE = 30.0  # [s] wall clock roslaunch gets to stop its nodes before it is killed
 
 
 class Teardown:
@@ -23,6 +28,22 @@ class Teardown:
         self.port.release()
 
 
+# lines of a launch's output and logs that name why it broke, most specific first
+CAUSES = ("already in use", "Unable to start XML-RPC server", "could not contact master",
+          "has died", "Traceback", "ERROR")
+
+
+class RunEnd(NamedTuple):
+    """How a launched run ended: ``status`` "result" (the monitor wrote the result), "ended"
+    (the launch ended without one) or "timeout" (killed after the wall-clock limit);
+    ``started`` True once the docking had started (the monitor judged its first ground-truth
+    sample: a break before that is the infrastructure's, not the docking's); ``cause`` the
+    first line of the launch's output or logs that names an error ("" if none)."""
+    status: str
+    started: bool
+    cause: str
+
+
 def _result_written(path):
     try:
         with open(path) as f:
@@ -32,37 +53,117 @@ def _result_written(path):
         return False
 
 
+def find_cause(paths, offset=0):
+    """The first line naming an error (CAUSES, in their order) of the text files ``paths``, the
+    first of them read from byte ``offset`` on (a log the caller shares between runs)."""
+    lines = []
+    for k, path in enumerate(paths):
+        try:
+            with open(path, errors="replace") as f:
+                f.seek(offset if k == 0 else 0)
+                lines += [line.strip() for line in f]
+        except OSError:
+            pass
+    for pattern in CAUSES:
+        for line in lines:
+            if pattern in line:
+                return line[:300]
+    return ""
+
+
+def _end(status, started_file, log_dir, output):
+    """``output``: (path, offset) of roslaunch's output."""
+    started = os.path.exists(started_file)
+    if status == "result":
+        return RunEnd(status, started, "")
+    logs = sorted(glob.glob(os.path.join(log_dir, "*", "*.log")))
+    return RunEnd(status, started, find_cause([output[0]] + logs, output[1]))
+
+
+def stop(proc, grace=STOP_GRACE):
+    """End a roslaunch as Ctrl-C does (SIGINT: it stops its nodes, each in its own process
+    group), killing it only if it has not ended after ``grace`` [s] of wall clock."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(grace)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
 def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None, stdout=None,
                    teardown=None):
     """Run sim_docking.launch from base_link pose (x [m], y [m], yaw [rad]) in world until the
     monitor has written ``result_file`` and ended the launch, or ``timeout`` [s] of wall clock.
-    Returns False when it timed out. Extra ``launch_args`` are roslaunch ``name:=value``.
+    Returns a RunEnd. Extra ``launch_args`` are roslaunch ``name:=value``. roslaunch's output
+    goes to ``stdout`` (an open file), else to ``log_dir``/roslaunch.out.
     ``teardown``: a list; when given, the call returns as soon as the result is written and
     appends the launch, still stopping its nodes (about 1.5 s), for the caller to wait for
     later: the next run need not wait for it."""
     port = MasterPort()
-    env = dict(os.environ, ROS_MASTER_URI=port.uri, ROS_LOG_DIR=log_dir)
+    log_dir = os.path.abspath(log_dir)
+    env = dict(os.environ, ROS_MASTER_URI=port.uri, ROS_LOG_DIR=log_dir,
+               ROS_PYTHON_LOG_CONFIG_FILE=package_file("config", "python_logging.conf"))
     os.makedirs(log_dir, exist_ok=True)
+    started_file = os.path.join(log_dir, "started")
+    if os.path.exists(started_file):
+        os.remove(started_file)
     # the firmware drive's serial line: one per run, so that runs in parallel do not share it
     cmd = ["roslaunch", "-p", str(port.port), "autocharge", "sim_docking.launch",
            "start_x:=%.6f" % x, "start_y:=%.6f" % y, "start_yaw:=%.6f" % yaw,
            "result_file:=" + result_file, "shutdown_on_result:=true",
-           "serial_link:=" + os.path.join(os.path.abspath(log_dir), "base_serial")] + list(launch_args)
-    proc = subprocess.Popen(cmd, env=env, stdout=stdout or subprocess.DEVNULL,
-                            stderr=subprocess.STDOUT)
+           "started_file:=" + started_file,
+           "serial_link:=" + os.path.join(log_dir, "base_serial")] + list(launch_args)
+    own = None
+    if stdout is None:
+        stdout = own = open(os.path.join(log_dir, "roslaunch.out"), "w")
+    stdout.flush()
+    output = (stdout.name, stdout.tell())
+    try:
+        proc = subprocess.Popen(cmd, env=env, stdout=stdout, stderr=subprocess.STDOUT)
+    finally:
+        if own is not None:
+            own.close()  # the child has its own copy
     deadline = None if timeout is None else time.monotonic() + timeout
+    try:
+        return _watch(proc, port, result_file, started_file, log_dir, output, deadline, teardown)
+    except BaseException:  # Ctrl-C or an error of the caller: the nodes must not outlive it
+        stop(proc)
+        port.release()
+        raise
+
+
+def _watch(proc, port, result_file, started_file, log_dir, output, deadline, teardown):
     while True:
         try:
             proc.wait(timeout=POLL)
             port.release()
-            return True
+            return _end("result" if _result_written(result_file) else "ended", started_file,
+                        log_dir, output)
         except subprocess.TimeoutExpired:
             pass
         if teardown is not None and _result_written(result_file):
             teardown.append(Teardown(proc, port))
-            return True
+            return _end("result", started_file, log_dir, output)
         if deadline is not None and time.monotonic() > deadline:
-            proc.kill()
-            proc.wait()
+            stop(proc)
             port.release()
-            return False
+            return _end("timeout", started_file, log_dir, output)
+
+
+def launch_retrying(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None,
+                    retries=2, stdout=None, teardown=None):
+    """launch_docking, tried again (at most ``retries`` more times) while the launch breaks
+    before the docking started: a master or a node that failed to come up is the machine's
+    fault, not the docking's. Each try logs into ``log_dir``/try<N>. Returns (the last RunEnd,
+    the causes of the tries that broke, in order)."""
+    causes = []
+    for n in range(retries + 1):
+        end = launch_docking(x, y, yaw, result_file, os.path.join(log_dir, "try%d" % n),
+                             launch_args, timeout, stdout, teardown)
+        if end.status == "result" or end.started:
+            break
+        causes.append(end.cause or "the launch %s before the docking started"
+                      % ("timed out" if end.status == "timeout" else "ended"))
+    return end, causes

@@ -20,6 +20,7 @@ from autocharge.battery_monitor import (CHARGING, DISCHARGING, FULL, UNKNOWN, Ba
                                         BatteryMonitorConfig)
 from autocharge.config import check
 from autocharge.ros import params
+from autocharge.ros.publishers import Publisher
 
 WARN_PERIOD = 5.0  # [s] between two warnings about bad or missing voltage
 
@@ -59,7 +60,7 @@ class BatteryMonitorNode:
         self.monitor = BatteryMonitor(self.config)
         self.lock = threading.Lock()  # the subscriber and the timer thread
         self.status = None
-        self.pub = rospy.Publisher("battery_state", BatteryState, queue_size=10)
+        self.pub = Publisher("battery_state", BatteryState, queue_size=10)
         self.sub = rospy.Subscriber("battery_voltage", Float32, self.on_voltage, queue_size=10)
         self.timer = rospy.Timer(rospy.Duration(self.config.check_period), self.on_timer)
         rospy.loginfo("battery_monitor: waiting for battery_voltage")

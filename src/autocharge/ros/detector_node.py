@@ -29,7 +29,7 @@ from autocharge.config import ConfigError, check
 from autocharge.detection import DetectionInputError, DetectorConfig, TagDetector
 from autocharge.msg import AlvarMarker, AlvarMarkers
 from autocharge.ros import params
-from autocharge.ros.publishers import sync_publisher
+from autocharge.ros.publishers import Publisher, sync_publisher
 from autocharge.ros.wall_timeouts import WallTimeouts, lookup_transform
 from autocharge.ros.conversions import image_to_numpy, matrix_to_pose, matrix_to_transform, \
     transform_to_matrix
@@ -120,7 +120,7 @@ class DetectorNode:
         self.tf_pub = tf2_ros.TransformBroadcaster()
         # written in this thread: the docking node (and a lockstep simulation) waits for it
         self.pub = sync_publisher("ar_pose_marker", AlvarMarkers)
-        self.viz_pub = rospy.Publisher("visualization_marker", Marker, queue_size=5)
+        self.viz_pub = Publisher("visualization_marker", Marker, queue_size=5)
         rospy.Subscriber("camera_info", CameraInfo, self.on_info, queue_size=1, tcp_nodelay=True)
         # large buff_size: with queue_size=1 rospy otherwise keeps serving old, queued images
         rospy.Subscriber("camera_image", Image, self.on_image, queue_size=1, buff_size=2 ** 24,
@@ -238,7 +238,7 @@ class DetectorNode:
         """ar_marker_<id>/pose: the marker's pose with its covariance, in the output frame."""
         pub = self.cov_pubs.get(det.id)
         if pub is None:
-            pub = self.cov_pubs[det.id] = rospy.Publisher(
+            pub = self.cov_pubs[det.id] = Publisher(
                 "ar_marker_%d/pose" % det.id, PoseWithCovarianceStamped, queue_size=5)
         msg = PoseWithCovarianceStamped(header=pose.header)
         msg.pose.pose = pose.pose

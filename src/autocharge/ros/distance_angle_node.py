@@ -14,6 +14,7 @@ from autocharge.extraction import DistanceAngleExtractor, ExtractionConfig, Inva
 from autocharge.msg import AlvarMarkers, DistanceAngle
 from autocharge.ros import params
 from autocharge.ros.tag_frames import TF_ERRORS, FrameReader, marker_stamp
+from autocharge.ros.publishers import Publisher
 
 
 @dataclass
@@ -35,7 +36,7 @@ class DistanceAngleNode:
         self.extractor = DistanceAngleExtractor(params.load(ExtractionConfig, NodeConfig))
         self.reader = FrameReader(self.cfg.camera_frame, self.cfg.odom_frame, self.cfg.base_frame,
                                   self.cfg.tf_timeout)
-        self.pub = rospy.Publisher("distance_angle", DistanceAngle, queue_size=10)
+        self.pub = Publisher("distance_angle", DistanceAngle, queue_size=10)
         self.seen = False
         self.sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=5,
                                     tcp_nodelay=True)

@@ -10,7 +10,6 @@ with 1.
 """
 import argparse
 import math
-import sys
 
 import time
 

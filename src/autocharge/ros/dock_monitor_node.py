@@ -13,6 +13,8 @@ import collections
 import dataclasses
 import json
 import math
+import os
+import signal
 import threading
 import time
 from dataclasses import dataclass
@@ -33,6 +35,7 @@ from autocharge.msg import AlvarMarkers, DockingState
 from autocharge.ros import params
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
 from autocharge.ros.wall_timeouts import TOPIC as WALL_TIMEOUTS
+from autocharge.ros.publishers import Publisher
 
 # every ground-truth sample and frame is judged, however far the monitor lags (a dropped
 # sample would change the path length and could change when the outcome is seen)
@@ -48,7 +51,10 @@ class MonitorConfig:
     docks_file: str = ""             # dock database; "" = one default station
     dock_id: str = "station"         # the dock the run docks on
     result_file: str = ""            # JSON result written here when set
-    shutdown_on_result: bool = False  # end the node (and a launch with required="true")
+    started_file: str = ""           # written (empty) when the docking has started: its first
+    #                                  ground-truth sample judged (a launch that ends without it
+    #                                  broke before the docking: start-up, not docking)
+    shutdown_on_result: bool = False  # end the launch (SIGINT to roslaunch) once the result is out
     path_spacing: float = 0.02       # [m] minimum distance between poses of robot_path
     lag_limit: float = 2.0           # [s] sim time a sample waits for the other streams
 
@@ -92,8 +98,8 @@ class DockMonitorNode:
         self.sim_start = None
         self.path = Path()
         self.path.header.frame_id = self.cfg.world_frame
-        self.path_pub = rospy.Publisher("robot_path", Path, queue_size=1, latch=True)
-        self.result_pub = rospy.Publisher("dock_result", String, queue_size=1, latch=True)
+        self.path_pub = Publisher("robot_path", Path, queue_size=1, latch=True)
+        self.result_pub = Publisher("dock_result", String, queue_size=1, latch=True)
         rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=QUEUE)
         rospy.Subscriber("docking_state", DockingState, self.on_state, queue_size=QUEUE)
         rospy.Subscriber("ground_truth/contact", Bool, self.on_contact, queue_size=QUEUE)
@@ -161,6 +167,9 @@ class DockMonitorNode:
             if self.wall_start is None:
                 self.wall_start, self.sim_start = time.monotonic(), msg.header.stamp.to_sec()
                 self.wall_timeouts_before = dict(self.wall_timeouts)
+                if self.cfg.started_file:
+                    open(self.cfg.started_file, "w").close()
+                rospy.loginfo("dock_monitor: the run started at t=%.3f s", self.sim_start)
             self.extend_path(msg)
             self.samples.append(msg)
             self.judge()
@@ -217,4 +226,21 @@ class DockMonitorNode:
                 json.dump(result, f, indent=1)
         if self.cfg.shutdown_on_result:
             # wall-clock timer: the result topic gets out even if sim time stops
-            threading.Timer(0.5, rospy.signal_shutdown, args=("run ended",)).start()
+            threading.Timer(0.5, end_launch).start()
+
+
+def end_launch():
+    """End the launch as a user's Ctrl-C does: SIGINT to the roslaunch that started this node,
+    which stops every node and ends without an error (a required node that exits would be
+    logged as an ERROR). Not started by roslaunch: only this node ends."""
+    parent = os.getppid()
+    try:
+        with open("/proc/%d/cmdline" % parent, "rb") as f:
+            argv = f.read().split(b"\0")
+    except OSError:
+        argv = []
+    if any(os.path.basename(a) == b"roslaunch" for a in argv[:2]):
+        rospy.loginfo("dock_monitor: the run has ended: stopping the launch")
+        os.kill(parent, signal.SIGINT)
+    else:
+        rospy.signal_shutdown("run ended")

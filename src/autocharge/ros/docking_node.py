@@ -46,7 +46,7 @@ from autocharge.msg import (AlvarMarkers, DockAction, DockFeedback, DockingState
                             UndockAction, UndockFeedback, UndockResult)
 from autocharge.ros import params
 from autocharge.ros.distance_angle_node import NodeConfig as MeasurementConfig
-from autocharge.ros.publishers import sync_publisher
+from autocharge.ros.publishers import Publisher, sync_publisher
 from autocharge.ros.tag_frames import FrameReader
 from autocharge.smooth_docking import DockingError, SmoothDockingConfig
 from autocharge.thesis_docking import ThesisTaskConfig
@@ -127,7 +127,7 @@ class DockingNode:
         self.ended = []               # tasks ended since the last publish (logged after it)
         # written in this thread: a lockstep simulation waits for it
         self.cmd_pub = sync_publisher("cmd_vel", Twist, tcp_nodelay=True)
-        self.state_pub = rospy.Publisher("docking_state", DockingState, queue_size=10)
+        self.state_pub = Publisher("docking_state", DockingState, queue_size=10)
         rospy.on_shutdown(self.on_shutdown)
         self.servers = {}  # server -> the Task its execute callback runs
         self.dock_server = self._server("dock_robot", DockAction, self.execute_dock)

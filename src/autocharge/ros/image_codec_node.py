@@ -16,6 +16,7 @@ from sensor_msgs.msg import CompressedImage, Image
 from autocharge.image_codec import ImageCodecConfig, ImageCodecError, compress, decompress
 from autocharge.ros import params
 from autocharge.ros.conversions import image_to_numpy, numpy_to_image
+from autocharge.ros.publishers import Publisher
 
 WARN_PERIOD = 5.0  # [s] throttle of the bad-image warning
 
@@ -23,7 +24,7 @@ WARN_PERIOD = 5.0  # [s] throttle of the bad-image warning
 class ImageCompressorNode:
     def __init__(self):
         self.cfg = params.load(ImageCodecConfig)
-        self.pub = rospy.Publisher("out", CompressedImage, queue_size=5)
+        self.pub = Publisher("out", CompressedImage, queue_size=5)
         self.sub = rospy.Subscriber("in", Image, self.on_image, queue_size=5, buff_size=2 ** 24)
         rospy.loginfo("%s: %s -> %s (%s)", rospy.get_name(), self.sub.resolved_name,
                       self.pub.resolved_name, self.cfg.format)
@@ -39,7 +40,7 @@ class ImageCompressorNode:
 
 class ImageDecompressorNode:
     def __init__(self):
-        self.pub = rospy.Publisher("out", Image, queue_size=5)
+        self.pub = Publisher("out", Image, queue_size=5)
         self.sub = rospy.Subscriber("in", CompressedImage, self.on_image, queue_size=5,
                                     buff_size=2 ** 22)
         rospy.loginfo("%s: %s -> %s", rospy.get_name(), self.sub.resolved_name,

@@ -17,6 +17,7 @@ from autocharge import geometry
 from autocharge.config import check
 from autocharge.pi_control import WheelSpeedConfig, WheelSpeedController
 from autocharge.ros import params
+from autocharge.ros.publishers import Publisher
 
 
 @dataclasses.dataclass
@@ -46,7 +47,7 @@ class MotorControllerNode:
         self.last_step = None   # [s] time of the previous PI step (None while stopped)
         self.stop_reason = "starting"
         self.closed = False     # set at shutdown: no step may publish after the final zero
-        self.pub = rospy.Publisher("motor_pwm", Vector3, queue_size=1)
+        self.pub = Publisher("motor_pwm", Vector3, queue_size=1)
         self.cmd_sub = rospy.Subscriber("cmd_vel", Twist, self.on_cmd, queue_size=1)
         self.speed_sub = rospy.Subscriber("wheel_speeds", Vector3Stamped, self.on_speeds,
                                           queue_size=1)

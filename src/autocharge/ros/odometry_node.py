@@ -19,6 +19,7 @@ from autocharge.odometry import (SPEED_FIRST, SPEED_GAP, SPEED_OK, Odometry, Odo
                                  OdometryInputError)
 from autocharge.ros import params
 from autocharge.ros.conversions import matrix_to_pose, matrix_to_transform
+from autocharge.ros.publishers import Publisher
 
 # Variance reported for what wheel odometry does not measure (z, roll, pitch, lateral speed)
 # and for a twist it could not compute (first message, gap): "unknown" to a fusing filter.
@@ -63,8 +64,8 @@ class OdometryNode:
         self.config = params.load(OdometryNodeConfig,
                                   defaults=params.wheel_defaults(params.robot_model()))
         self.odometry = Odometry(self.config)
-        self.odom_pub = rospy.Publisher("odom", OdometryMsg, queue_size=10)
-        self.speed_pub = rospy.Publisher("wheel_speeds", Vector3Stamped, queue_size=10)
+        self.odom_pub = Publisher("odom", OdometryMsg, queue_size=10)
+        self.speed_pub = Publisher("wheel_speeds", Vector3Stamped, queue_size=10)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster() if self.config.publish_tf else None
         self.sub = rospy.Subscriber("wheel_encoder", Vector3, self.on_ticks, queue_size=20)
         rospy.loginfo("odometry: %s -> %s, waiting for wheel_encoder", self.config.odom_frame,

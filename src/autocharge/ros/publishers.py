@@ -1,7 +1,22 @@
-"""Publishers for the lockstep simulation's critical path."""
+"""Publishers of the package's nodes: safe to call while the node shuts down, and the
+synchronous kind for the lockstep simulation's critical path."""
 import warnings
 
 import rospy
+
+
+class Publisher(rospy.Publisher):
+    """rospy.Publisher whose publish() after the node's shutdown has begun is dropped: a
+    callback still running when rospy closes the topics (as every node's does when a launch
+    ends) would otherwise end in a ROSException that rospy logs as an ERROR "bad callback"."""
+
+    def publish(self, *args, **kwargs):
+        try:
+            super().publish(*args, **kwargs)
+        except rospy.ROSException:
+            if not rospy.is_shutdown():
+                raise
+            rospy.logdebug("%s: not published, the node is shutting down", self.resolved_name)
 
 
 def sync_publisher(topic, msg_class, **kwargs):
@@ -11,4 +26,4 @@ def sync_publisher(topic, msg_class, **kwargs):
     of the caller's messages. For local subscribers: a slow one holds up the caller."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # rospy warns when queue_size is left out
-        return rospy.Publisher(topic, msg_class, **kwargs)
+        return Publisher(topic, msg_class, **kwargs)

@@ -26,6 +26,7 @@ from autocharge.ros import params
 from autocharge.rosserial import messages
 from autocharge.rosserial.link import BridgeConfig, LinkError, SerialLink
 from autocharge.rosserial.session import SendError, Session, TopicError
+from autocharge.ros.publishers import Publisher
 
 DIAGNOSTICS_PERIOD = 1.0   # [s]
 WARN_PERIOD = 5.0          # [s] between two warnings about the same kind of bad input
@@ -74,7 +75,7 @@ class SerialBridgeNode:
         self.drop_counts = collections.Counter()  # Dropped reason -> events since the last
                                                    # diagnostics message
         self.stop_event = threading.Event()
-        self.diag_pub = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=1)
+        self.diag_pub = Publisher("/diagnostics", DiagnosticArray, queue_size=1)
         self.thread = threading.Thread(target=self._run, name="serial_bridge_io")
         self.thread.daemon = True
         rospy.on_shutdown(self.shutdown)
@@ -112,7 +113,7 @@ class SerialBridgeNode:
         if self._known(self.publishers, info, cls):
             return
         try:
-            pub = rospy.Publisher(info.topic_name, cls, queue_size=10)
+            pub = Publisher(info.topic_name, cls, queue_size=10)
         except (ValueError, rospy.ROSException) as e:
             raise TopicError("cannot advertise %s: %s" % (info.topic_name, e))
         self.publishers[info.topic_name] = (cls, pub)

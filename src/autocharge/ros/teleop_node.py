@@ -18,6 +18,7 @@ from geometry_msgs.msg import Twist
 
 from autocharge.ros import params
 from autocharge.teleop import NO_KEY, SPEED_BINDINGS, KeyTeleop, TeleopConfig, help_text
+from autocharge.ros.publishers import Publisher
 
 POLL_PERIOD = 0.1  # [s] longest wait for a key: how soon shutdown and key_timeout are seen
 FLUSH_TIME = 0.2   # [s] wait after the last zero Twist so it leaves the publisher queue
@@ -50,7 +51,7 @@ class TeleopNode:
     def __init__(self):
         self.cfg = params.load(TeleopConfig)
         self.teleop = KeyTeleop(self.cfg)
-        self.pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+        self.pub = Publisher("cmd_vel", Twist, queue_size=1)
         self._lock = threading.RLock()  # shared with the repeat thread; re-entrant for the
         # SIGINT handler, which runs stop() in the main thread, maybe inside _publish
         self._twist = Twist()

@@ -12,6 +12,7 @@ import time
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
+from autocharge.ros.publishers import Publisher
 
 TOPIC = "wall_timeouts"
 TF_POLL = 0.0005  # [s] wall clock between tf checks while waiting
@@ -22,7 +23,7 @@ class WallTimeouts:
 
     def __init__(self):
         self.count = 0
-        self._pub = rospy.Publisher(TOPIC, KeyValue, queue_size=1, latch=True)
+        self._pub = Publisher(TOPIC, KeyValue, queue_size=1, latch=True)
         self._pub.publish(KeyValue(key=rospy.get_name(), value="0"))
 
     def expired(self, what):
