@@ -8,7 +8,9 @@ undocking (``autocharge.undocking``). Geometry comes from the dock database: the
 staging distances, the tag's id and size.
 
 ``DockingRunner`` owns the contract the lockstep simulation relies on: exactly one Command per
-camera frame (``frame()``), the active task's, or a stop when no goal is active (in state
+camera frame (``frame()``; a frame that comes again with the stamp of the last one, as a
+lockstep simulation re-sends its start frame until answered, has been answered and gets none),
+the active task's, or a stop when no goal is active (in state
 ``idle``, or in the final state of the task that ended last: a robot left charging still says
 ``charging``). A task ends in
 its controller's final state; ``cancel()`` and a new goal end it at once with a stop. When the
@@ -194,6 +196,8 @@ class DockingRunner:
         self.last_cycle = None        # [s] time of the last cycle (None: none yet)
         self.resting = IDLE           # state of the stops without a task
         self.skipped = 0              # [-] frames answered with a stop for want of an odom pose
+        self.last_frame = None        # [s] stamp of the last frame answered
+        self.repeats = 0              # [-] frames that came again (not answered twice)
 
     def start(self, task, t=None):
         """Make ``task`` the active one, started at ``t`` [s] (None: the watchdog waits for a
@@ -224,7 +228,12 @@ class DockingRunner:
     def frame(self, t, tags, odom_pose):
         """The Command answering one camera frame at stamp ``t`` [s] with ``tags`` (dict tag
         id -> TagObservation) and base_link's odom Pose2D at ``t`` (None: unknown, then a stop
-        without a cycle)."""
+        without a cycle). None for the frame answered last, come again: one answer per frame
+        (a second would be taken for the next frame's by a lockstep simulation)."""
+        if t == self.last_frame:
+            self.repeats += 1
+            return None
+        self.last_frame = t
         self.cycled = None
         if self.task is None:
             return self.idle()

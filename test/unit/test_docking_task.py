@@ -298,6 +298,19 @@ def test_every_frame_gets_one_command_idle_running_and_ended():
     assert runner.frame(0.6, frame(0.2, 0.0), odom).state == IDLE  # a cancelled goal: idle
 
 
+def test_a_frame_that_comes_again_is_answered_once():
+    runner = DockingRunner(frame_timeout=0.5)
+    task = tasks("thesis").dock("station")
+    runner.start(task, 0.0)
+    odom = Pose2D(-2.0, 0.0, 0.0)
+    first = runner.frame(0.9, frame(2.0, 0.0), odom)  # a lockstep start frame ...
+    assert first.state == thesis.PHASE2
+    cycles = task.last
+    assert runner.frame(0.9, frame(2.0, 0.0), odom) is None  # ... sent again: no second answer
+    assert runner.repeats == 1 and task.last is cycles       # and no second control cycle
+    assert runner.frame(1.0, frame(2.0, 0.0), odom).state == thesis.PHASE2  # the next frame
+
+
 def test_a_failure_is_an_outcome_with_its_code():
     runner = DockingRunner()
     task = tasks("thesis").dock("station", max_time=1.0)

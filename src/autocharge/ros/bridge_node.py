@@ -23,7 +23,9 @@ Publishes   /clock (rosgraph_msgs/Clock) at ~update_rate and at every camera fra
 The state topics go out at ``~update_rate`` and at the stamp of every camera frame, before it;
 odom, joint_states and ground_truth/odom only while something subscribes to them. A frame is
 drawn before the wait for the answer to the last one (that answer acts from the frame's time on),
-so the render and the pipeline share the two cores.
+so the render and the pipeline share the two cores. In lockstep the state of the times between
+a frame and its answer is held back until the answer is in: nothing stamped after a frame
+reaches the pipeline before it has answered the frame, so its inputs do not depend on load.
 
 ``~drive: firmware`` (autocharge.sim.firmware_drive): the wheels are driven by the motor model
 from the real firmware under simavr, in lockstep; its serial line is a pty under
@@ -64,6 +66,7 @@ ODOM_COVARIANCE_DIAGONAL = (1e-5, 1e-5, 1e12, 1e12, 1e12, 1e-3)
 GEOMETRY_MISMATCH = 0.001  # [m] wheel parameters further than this from the URDF are warned of
 WARN_PERIOD = 5.0          # [s] throttle of repeated warnings
 LOCKSTEP_START = 1.0       # [s] sim time a lockstep run starts at, whatever the start-up took
+#                            (its start frame is stamped one camera period before)
 FIRMWARE_BOOT = 0.2        # [s] firmware time run before the host is waited for (its setup())
 FIRMWARE_PHASE = 0.05      # [s] the run starts this long after a wheel_encoder message of the
 #                            firmware: the same phase of its 100 ms period in every run
@@ -194,6 +197,7 @@ class BridgeNode:
         self._first_cmd = True
         self._covariance = _covariance()
         self._outstanding = None            # [s] stamp of a frame whose answer is still to act
+        self._held = []                     # state messages held back until that answer came
         self._encoders_since_frame = 0      # firmware wheel_encoder messages since that frame
         self.firmware = None
         self._mcu_base = 0.0                # [s] firmware time - world time
@@ -266,9 +270,9 @@ class BridgeNode:
         try:
             self._publish_static()
             if cfg.lockstep:
+                # the start frame was one camera period before t0: the run's frames follow it
                 t0 = self._await_pipeline()
-                next_camera, next_update = t0 + 1.0 / cfg.camera_rate, t0 + 1.0 / cfg.update_rate
-                next_battery = t0
+                next_camera, next_update, next_battery = t0, t0, t0
             stages = self.stages
             firmware = self.firmware is not None
             while not (self._stopping or rospy.is_shutdown()):
@@ -293,6 +297,7 @@ class BridgeNode:
                     if self._outstanding is not None:  # latency 1: the last answer acts now
                         self._wait_answer(self._outstanding)
                         self._outstanding = None
+                        self._send_held()
                         self._apply_pending(t)
                     stages.start("state")
                     self._publish_state(t)
@@ -305,7 +310,10 @@ class BridgeNode:
                 if update:
                     next_update += 1.0 / cfg.update_rate
                     stages.start("state")
-                    self._publish_state(t)
+                    if self._outstanding is not None and not firmware:
+                        self._held += self._state_messages(t)
+                    else:
+                        self._publish_state(t)
                 if not (cfg.lockstep and cfg.lockstep_latency):
                     self._apply_pending(t)
                 if firmware:
@@ -348,19 +356,23 @@ class BridgeNode:
         Meanwhile the clock moves on (robot_state_publisher and rospy timers need it to move),
         but slower and slower, below LOCKSTEP_START: the run itself always starts at sim time
         LOCKSTEP_START, so every stamp of a run is the same number, to the last digit, however
-        long the start took. Ground truth is not published while waiting. Returns the sim time
-        [s] the run starts at."""
+        long the start took. The first frame (and the state it needs) is stamped one camera
+        period before LOCKSTEP_START however often it is sent, so the pipeline sees one frame,
+        at one stamp, whatever the start took (a node that gets it twice answers the repeat
+        without a second control cycle). Ground truth is not published while waiting. Returns
+        the sim time [s] the run starts at."""
         wall0 = time.monotonic()
         mcu = [0.0]  # [s] firmware time during the start (the world stands still)
+        # [s] the start frame's stamp (half LOCKSTEP_START for a camera slower than 1 Hz)
+        first = max(0.5 * LOCKSTEP_START, LOCKSTEP_START - 1.0 / self.cfg.camera_rate)
         while not (self._stopping or rospy.is_shutdown()):
             waited = time.monotonic() - wall0
-            t = LOCKSTEP_START * waited / (waited + 1.0)
-            self._publish_clock(t)
-            self._publish_state(t, truth=False)
+            self._publish_clock(first + (LOCKSTEP_START - first) * waited / (waited + 1.0))
+            self._publish_state(first, truth=False)
             if self.firmware is None:
-                answered = self._publish_frame(t) and self._wait_answer(t, warn=False)
+                answered = self._publish_frame(first) and self._wait_answer(first, warn=False)
             else:
-                answered = self._preroll_firmware(t, mcu, wall0)
+                answered = self._preroll_firmware(first, mcu, wall0)
             if answered or waited > self.cfg.startup_timeout:
                 if answered:
                     rospy.loginfo("pybullet_bridge: the pipeline answered the first frame after "
@@ -543,9 +555,26 @@ class BridgeNode:
             self.battery_pub.publish(msg)
 
     def _publish_state(self, t, truth=True):
+        for pub, msg in self._state_messages(t, truth):
+            pub.publish(msg)
+
+    def _send_held(self):
+        """Publish the state held back while the pipeline answered a frame (lockstep)."""
+        held, self._held = self._held, []
+        for pub, msg in held:
+            pub.publish(msg)
+
+    def _state_messages(self, t, truth=True):
+        """[(publisher, message)] of the world's state at sim time t [s]: odom's tf, odom,
+        ground truth, joint_states, contact (on change). Lockstep holds back those of the
+        times between a frame and its answer: a pipeline that looks up the odometry at the
+        frame's stamp must find it as the newest, not between two others, where tf2
+        interpolates (its slerp at fraction 0 differs from the sample in the last bits, and
+        which case a lookup meets would depend on the machine's load)."""
         if self._last_stamp == t:  # once per stamp: tf2 rejects repeated stamps
-            return
+            return []
         self._last_stamp = t
+        out = []
         cfg, world = self.cfg, self.world
         stamp = sec_to_stamp(t)
         (ql, qr), (wl, wr) = world.wheel_states()
@@ -565,28 +594,30 @@ class BridgeNode:
         # footprint's origin only differs by the roll and pitch rates times the axle height)
         if odom_pose is not None:
             odom_pose = odom_pose @ world.frame_in_base(cfg.robot_base_frame)
-            self.tf_pub.publish(TFMessage([self._tf(t, cfg.odometry_frame, cfg.robot_base_frame,
-                                                    odom_pose)]))
+            out.append((self.tf_pub, TFMessage([self._tf(t, cfg.odometry_frame,
+                                                          cfg.robot_base_frame, odom_pose)])))
             # a message nobody subscribes to is not built (in a headless run nobody reads odom:
             # the pipeline takes the odometry from tf)
             if self.odom_pub.get_num_connections():
-                self.odom_pub.publish(self._odometry(stamp, cfg.odometry_frame, cfg.robot_base_frame,
-                                                     odom_pose, odom_lin, odom_ang, self._covariance))
+                out.append((self.odom_pub, self._odometry(
+                    stamp, cfg.odometry_frame, cfg.robot_base_frame, odom_pose, odom_lin, odom_ang,
+                    self._covariance)))
         if truth and self.truth_pub.get_num_connections():
-            self.truth_pub.publish(self._odometry(stamp, cfg.world_frame, "base_link", pose, lin,
-                                                  ang, [0.0] * 36))
+            out.append((self.truth_pub, self._odometry(stamp, cfg.world_frame, "base_link", pose,
+                                                       lin, ang, [0.0] * 36)))
         if self.joint_pub.get_num_connections():
             js = JointState(name=["left_wheel_joint", "right_wheel_joint"], position=[ql, qr],
                             velocity=[wl, wr])
             js.header.stamp = stamp
-            self.joint_pub.publish(js)
+            out.append((self.joint_pub, js))
         contact = world.in_contact()
         if contact != self._contact or not self._contact_sent:
             if contact != self._contact:
                 rospy.loginfo("pybullet_bridge: robot %s the station at t=%.3f s",
                               "touches" if contact else "no longer touches", t)
             self._contact, self._contact_sent = contact, True
-            self.contact_pub.publish(Bool(data=contact))
+            out.append((self.contact_pub, Bool(data=contact)))
+        return out
 
     @staticmethod
     def _odometry(stamp, frame, child, pose, lin, ang, covariance):

@@ -167,7 +167,12 @@ class DockingNode:
                 self.ready = True
         with self.lock:
             self.frame_wall = time.monotonic()
-            self.publish(self.runner.frame(stamp.to_sec(), tags, odom), stamp)
+            cmd = self.runner.frame(stamp.to_sec(), tags, odom)
+            if cmd is None:
+                rospy.logdebug("docking: the frame at t=%.3f s came again: answered once",
+                               stamp.to_sec())
+                return
+            self.publish(cmd, stamp)
 
     def on_battery(self, msg):
         with self.lock:
