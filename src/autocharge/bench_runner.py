@@ -22,7 +22,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from autocharge import benchmark as bm
 from autocharge.docks import load_docks, station_outline
 from autocharge.robot_model import package_file
-from autocharge.simrun import launch_retrying
+from autocharge.simrun import launch_retrying, log_problems
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -82,6 +82,16 @@ def run_attempt(i, pose, a, out, teardown):
     with open(result_file, "w") as f:
         json.dump(r, f, indent=1)
     return r
+
+
+def check_logs(r, out):
+    """Record in attempt result ``r`` (and its JSON) what its last try's logs show that a run
+    ending as designed must not (autocharge.simrun.log_problems); none for an attempt that
+    never reached the docking."""
+    folder = os.path.join(out, "log", "%03d" % r["attempt"], "try%d" % r.get("retries", 0))
+    r["log_problems"] = [] if r["result"] == bm.INFRASTRUCTURE else log_problems(folder)
+    with open(os.path.join(out, "attempt_%03d.json" % r["attempt"]), "w") as f:
+        json.dump(r, f, indent=1)
 
 
 def progress(results, n, t0):
@@ -154,6 +164,8 @@ def report(s, results, out, docks_file):
           % (s.get("retries", 0), s.get("attempts_retried", 0), s.get("infrastructure", 0)))
     for cause in s.get("infrastructure_causes", []):
         print("  infrastructure: %s" % cause)
+    print("attempts whose logs show an ERROR line, a log that is not text or a node slow to "
+          "exit on SIGINT: %d" % s.get("attempts_with_log_problems", 0))
     print(bm.summary_line(s))
 
 
@@ -236,6 +248,8 @@ def main(argv=None):
         launch.wait()
     sys.stderr.write("\n")
     results.sort(key=lambda r: r["attempt"])
+    for r in results:  # every launch has ended: its logs are complete
+        check_logs(r, out)
     s = bm.summarize(results)
     s.update(seed=a.seed, noise=a.noise, width=a.width, height=a.height, renderer=a.renderer,
              controller=a.controller or "", drive=a.drive,

@@ -171,6 +171,7 @@ def summarize(results):
     out["infrastructure_causes"] = [r.get("cause", "") for r in broken_start]
     out["retries"] = sum(int(r.get("retries", 0) or 0) for r in results + broken_start)
     out["attempts_retried"] = sum(1 for r in results + broken_start if r.get("retries"))
+    out["attempts_with_log_problems"] = sum(1 for r in results if r.get("log_problems"))
     return out
 
 

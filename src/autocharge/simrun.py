@@ -1,9 +1,11 @@
 """One simulated docking run as a child process: roslaunch of launch/sim_docking.launch with
 its own ROS master on a reserved port (autocharge.masterport), so several runs can go at once.
 Shared by ``run_demo`` and ``benchmark`` (no rospy here: it only starts processes)."""
+import datetime
 import glob
 import json
 import os
+import re
 import signal
 import subprocess
 import time
@@ -167,3 +169,52 @@ def launch_retrying(x, y, yaw, result_file, log_dir, launch_args=(), timeout=Non
         causes.append(end.cause or "the launch %s before the docking started"
                       % ("timed out" if end.status == "timeout" else "ended"))
     return end, causes
+
+
+SIGINT_EXIT = 2.0  # [s] wall clock a node may take to exit after roslaunch's SIGINT
+_LOG_STAMP = re.compile(r"^\[(\S+)\]\[(\w+)\] (\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d{3}): (.*)$")
+
+
+def _log_time(text):
+    return datetime.datetime.strptime(text, "%Y-%m-%d %H:%M:%S,%f").timestamp()
+
+
+def log_problems(log_dir, sigint_exit=SIGINT_EXIT):
+    """What a run that ended as designed must not leave in its logs (every .log and .out file
+    under ``log_dir``): a file that is not UTF-8 text, an ERROR line, a node that took longer than
+    ``sigint_exit`` [s] to exit after roslaunch's SIGINT or needed SIGTERM / SIGKILL. Returns
+    a list of one-line descriptions (empty: clean)."""
+    problems = []
+    for path in sorted(glob.glob(os.path.join(log_dir, "**", "*"), recursive=True)):
+        if not path.endswith((".log", ".out")) or not os.path.isfile(path) \
+                or os.path.islink(os.path.dirname(path)):  # "latest" links a run's folder
+            continue
+        name = os.path.relpath(path, log_dir)
+        with open(path, "rb") as f:
+            data = f.read()
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as e:
+            problems.append("%s: not text (%s)" % (name, e))
+            continue
+        if "\0" in text:
+            problems.append("%s: NUL bytes at %d" % (name, text.index("\0")))
+        sent = {}
+        for line in text.splitlines():
+            if "[ERROR]" in line or "][ERROR]" in line or " ERROR " in line:
+                problems.append("%s: %s" % (name, line.strip()[:200]))
+            m = _LOG_STAMP.match(line)
+            if not m or m.group(1) != "roslaunch":
+                continue
+            msg = m.group(4)
+            node = re.match(r"\[(\S+)\] sending SIGINT", msg)
+            if node:
+                sent[node.group(1)] = _log_time(m.group(3))
+            done = re.match(r"process\[(\S+)\]: SIGINT killed", msg)
+            if done and done.group(1) in sent:
+                took = _log_time(m.group(3)) - sent[done.group(1)]
+                if took > sigint_exit:
+                    problems.append("%s: %s took %.1f s to exit on SIGINT" % (name, done.group(1), took))
+            if "escalating to" in msg:
+                problems.append("%s: %s" % (name, msg[:200]))
+    return problems

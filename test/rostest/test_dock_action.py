@@ -28,13 +28,14 @@ from autocharge.geometry import yaw_from_quaternion
 from autocharge.robot_model import package_robot
 from autocharge.msg import (DockAction, DockFeedback, DockGoal, DockResult, UndockAction,
                             UndockGoal, UndockResult)
+from budget import STARTUP, sim_budget, wait_sim, wall_limit
 
-WAIT = 120.0             # [s] wall clock for a goal's result
-SERVER_WAIT = 60.0       # [s] wall clock for the action servers to come up
+GOAL_SIM = 120.0         # [s] sim time for a goal's result
+SERVER_WAIT = STARTUP    # [s] wall clock for the action servers and ground truth to come up
 STOP_SPEED = 0.005       # [m/s] true speed of a stopped robot (the charger's own threshold)
 STOP_TURN_RATE = 0.02    # [rad/s] true turn rate of a stopped robot
 SETTLE = 1.0             # [s] sim time after the result before the robot is judged stopped
-CANCEL_STOP = 0.5        # [s] wall clock within which a cancel's zero cmd_vel must come
+CANCEL_STOP = 0.5        # [s] sim time within which a cancel's zero cmd_vel must come
 CAMERA_X = package_robot().camera_x     # [m] camera_link ahead of base_link (the URDF's)
 STAGING_TOL = 0.03       # [m] camera distance from the tag after undocking, against staging_distance
 PAD_TOL = 0.02           # [m] receiver on the pad: the simulated charger's radial tolerance
@@ -52,7 +53,7 @@ class Truth:
         self.lock = threading.Lock()
         self.odom = None
         self.charging = None
-        self.cmds = []  # (wall time [s], Twist)
+        self.cmds = []  # (sim time [s] of arrival, Twist)
         rospy.Subscriber("ground_truth/odom", Odometry, self.on_odom, queue_size=1)
         rospy.Subscriber("ground_truth/charging", Bool, self.on_charging, queue_size=1)
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd, queue_size=100)
@@ -67,7 +68,7 @@ class Truth:
 
     def on_cmd(self, msg):
         with self.lock:
-            self.cmds.append((time.monotonic(), msg))
+            self.cmds.append((rospy.get_time(), msg))
 
     def pose(self):
         """(x [m], y [m], yaw [rad]) of base_link in world."""
@@ -81,9 +82,10 @@ class Truth:
             t = self.odom.twist.twist
         return math.hypot(t.linear.x, t.linear.y), abs(t.angular.z)
 
-    def commands_since(self, wall):
+    def commands_since(self, t):
+        """cmd_vel messages that arrived at or after sim time t [s]."""
         with self.lock:
-            return [c for w, c in self.cmds if w >= wall]
+            return [c for s, c in self.cmds if s >= t]
 
 
 class CameraCover:
@@ -106,9 +108,7 @@ class CameraCover:
 
 
 def sleep_sim(seconds):
-    end = rospy.get_time() + seconds
-    while rospy.get_time() < end and not rospy.is_shutdown():
-        time.sleep(0.01)
+    wait_sim(lambda: False, seconds)
 
 
 class DockActionTest(unittest.TestCase):
@@ -128,7 +128,10 @@ class DockActionTest(unittest.TestCase):
         self.feedback = []
 
     def test_scenario(self):
+        t0 = rospy.get_time()
         getattr(self, "scenario_" + self.scenario)()
+        used = rospy.get_time() - t0
+        self.assertLessEqual(used, sim_budget(), "the scenario took %.1f s of sim time" % used)
 
     # ---- helpers --------------------------------------------------------------------------
     def run_goal(self, client, goal, during=None):
@@ -141,14 +144,14 @@ class DockActionTest(unittest.TestCase):
                 during(fb)
 
         client.send_goal(goal, feedback_cb=on_feedback)
-        self.assertTrue(client.wait_for_result(rospy.Duration(WAIT)), "no result in time")
+        self.assertTrue(client.wait_for_result(rospy.Duration(GOAL_SIM)), "no result in time")
         return client.get_state(), client.get_result()
 
     def assert_stopped(self):
         """Every cmd_vel after the result zero, and the robot still a moment later."""
-        wall = time.monotonic()
+        t = rospy.get_time()
         sleep_sim(SETTLE)
-        cmds = self.truth.commands_since(wall)
+        cmds = self.truth.commands_since(t)
         self.assertTrue(cmds, "no cmd_vel answered the frames after the result")
         for c in cmds:
             self.assertEqual((c.linear.x, c.angular.z), (0.0, 0.0), "cmd_vel after the result")
@@ -233,25 +236,23 @@ class DockActionTest(unittest.TestCase):
         sent = {}
 
         def during(fb):
-            if fb.docking_time > CANCEL_AFTER and "wall" not in sent:
+            if fb.docking_time > CANCEL_AFTER and "sim" not in sent:
                 self.assertGreater(self.truth.speed()[0], STOP_SPEED, "not moving before the cancel")
-                sent["wall"] = time.monotonic()
+                sent["sim"] = rospy.get_time()
                 self.dock.cancel_goal()
         state, result = self.run_goal(self.dock, DockGoal("station", 0.0), during)
         self.assertEqual(state, GoalStatus.PREEMPTED)
         self.assertEqual(result.error_code, DockResult.CANCELLED, result.error_msg)
-        after = [(w, c) for w, c in self.truth.cmds if w >= sent["wall"]]
+        after = [(t, c) for t, c in self.truth.cmds if t >= sent["sim"]]
         self.assertTrue(after, "no cmd_vel after the cancel")
-        wall, first = after[0]
+        t, first = after[0]
         self.assertEqual((first.linear.x, first.angular.z), (0.0, 0.0), "the first command moves")
-        self.assertLess(wall - sent["wall"], CANCEL_STOP, "the stop came late")
+        self.assertLess(t - sent["sim"], CANCEL_STOP, "the stop came late")
         self.assert_stopped()
 
     def scenario_undock(self):
         dock = load_docks(rospy.get_param("~docks_file"))["station"]
-        deadline = time.monotonic() + WAIT
-        while not self.truth.charging and time.monotonic() < deadline:  # it starts on the pad
-            time.sleep(0.05)
+        wait_sim(lambda: self.truth.charging, SETTLE * 5)  # it starts on the pad
         self.assertTrue(self.truth.charging, "not charging at the start")
         state, result = self.run_goal(self.undock, UndockGoal("", 0.0))
         self.assertEqual(state, GoalStatus.SUCCEEDED, result.error_msg)
@@ -262,12 +263,14 @@ class DockActionTest(unittest.TestCase):
 
     def scenario_command(self):
         """The dock command: a bad id fails with its code, undocking succeeds."""
-        run = subprocess.run(["rosrun", "autocharge", "dock", "--id", "nowhere"], timeout=WAIT,
+        run = subprocess.run(["rosrun", "autocharge", "dock", "--id", "nowhere"],
+                             timeout=wall_limit(GOAL_SIM),
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         self.assertEqual(run.returncode, 1, run.stdout)
         self.assertIn("DOCK_NOT_IN_DB (901)", run.stdout)
         run = subprocess.run(["rosrun", "autocharge", "dock", "--undock", "--max-time", "30"],
-                             timeout=WAIT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             timeout=wall_limit(GOAL_SIM), stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT,
                              text=True)
         self.assertEqual(run.returncode, 0, run.stdout)
         self.assertIn("undocking", run.stdout)  # the feedback's state names

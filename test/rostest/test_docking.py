@@ -12,17 +12,22 @@ import rospy
 import rostest
 from std_msgs.msg import String
 
+from budget import sim_budget, wait_sim
+
 LATERAL_TOL = 0.020    # [m] |lateral error| of the camera at the docking point
 HEADING_TOL = 0.052    # [rad] |heading error| (3 deg): the last phase-1 corrections near the tag cost heading
 DISTANCE_TOL = 0.030   # [m] |distance error| along the tag's normal
-WAIT = 600.0           # [s] wall clock to wait for the run's result
 
 
 class DockingTest(unittest.TestCase):
     def test_docks(self):
         rospy.init_node("test_docking")
-        msg = rospy.wait_for_message("dock_result", String, timeout=WAIT)
-        r = json.loads(msg.data)
+        got = []
+        rospy.Subscriber("dock_result", String, got.append)
+        # the monitor's own time_limit ends the run in sim time; the budget bounds the wait
+        self.assertTrue(wait_sim(lambda: got, sim_budget()),
+                        "no dock_result within %.0f s of sim time" % sim_budget())
+        r = json.loads(got[0].data)
         rospy.loginfo("result: %s", r["summary"])
         self.assertEqual(r["result"], "charged", r["summary"])
         self.assertNotEqual(r["result"], "contact")

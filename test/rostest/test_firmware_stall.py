@@ -6,7 +6,6 @@ to move (cmd_vel |v| >= MOVE_CMD), the PI controller sends a PWM that is not zer
 simulated motors' dead band (from the bridge's drive_chain parameters), and the robot stands
 still on ground truth (|v| < STILL_SPEED)."""
 import sys
-import time
 import unittest
 
 import rospy
@@ -15,11 +14,11 @@ from geometry_msgs.msg import Twist, Vector3
 from nav_msgs.msg import Odometry
 
 from autocharge.sim.firmware_drive import DriveChainConfig
+from budget import sim_budget, wait_sim
 
 MOVE_CMD = 0.03      # [m/s] the docking asks for motion
 STILL_SPEED = 0.005  # [m/s] the robot stands still
 STALL_TIME = 3.0     # [s] sim time the three hold together
-WAIT = 240.0         # [s] wall clock to find it
 
 
 class StallTest(unittest.TestCase):
@@ -54,9 +53,7 @@ class StallTest(unittest.TestCase):
         rospy.Subscriber("cmd_vel", Twist, on_cmd)
         rospy.Subscriber("motor_pwm", Vector3, on_pwm)
         rospy.Subscriber("ground_truth/odom", Odometry, on_truth)
-        deadline = time.monotonic() + WAIT
-        while state["found"] is None and time.monotonic() < deadline and not rospy.is_shutdown():
-            time.sleep(0.2)
+        wait_sim(lambda: state["found"] is not None, sim_budget())
         self.assertIsNotNone(state["found"], "no stall of %.1f s below the dead band %.0f PWM"
                              % (STALL_TIME, dead_band))
         since, until, pwm = state["found"]

@@ -4,7 +4,7 @@ Subscribes ``ground_truth/odom`` (nav_msgs/Odometry, world -> base_link), ``grou
 (std_msgs/Bool), ``docking_state`` (autocharge/DockingState) and ``wall_timeouts``
 (diagnostic_msgs/KeyValue: the expired wall-clock waits of each node, see
 autocharge.ros.wall_timeouts, reported in the result); reads the static transforms
-``world -> station`` and ``base_link -> camera_link`` once from tf. Publishes ``robot_path``
+``world -> station`` and ``base_link -> camera_link`` once from /tf_static. Publishes ``robot_path``
 (nav_msgs/Path, for rviz's trace) and, when the run ends, ``dock_result`` (std_msgs/String with
 one JSON object, latched), writes it to ``~result_file`` and logs the summary line.
 """
@@ -26,6 +26,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Bool, String
+from tf2_msgs.msg import TFMessage
 
 from autocharge import charging, geometry
 from autocharge.config import ConfigError, check
@@ -78,8 +79,11 @@ class DockMonitorNode:
             distance_min=self.dock.distance_min)))
         self.marker_id = self.dock.tag_id
         self.t_station_world = geometry.invert(self.dock.T_world_station())
+        # the robot's camera and receiver mounts are static: /tf_static alone (a listener of
+        # /tf would cost both sides a message per state update, and rospy logs an ERROR when
+        # a subscriber is unregistered while its connection still reads)
         self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        rospy.Subscriber("/tf_static", TFMessage, self.on_tf_static, queue_size=100)
         self.t_base_camera = self.t_base_receiver = None
         self.contact = False
         self.lock = threading.Lock()
@@ -140,6 +144,10 @@ class DockMonitorNode:
             self.frames[msg.header.stamp.to_sec()] = any(m.id == self.marker_id
                                                          for m in msg.markers)
 
+    def on_tf_static(self, msg):
+        for t in msg.transforms:
+            self.tf_buffer.set_transform_static(t, "dock_monitor")
+
     def on_contact(self, msg):
         self.contact = self.contact or msg.data  # latched: a touch is never forgotten
 
@@ -151,8 +159,6 @@ class DockMonitorNode:
                     self.cfg.base_frame, self.cfg.camera_frame, rospy.Time(0)).transform)
                 self.t_base_receiver = transform_to_matrix(self.tf_buffer.lookup_transform(
                     self.cfg.base_frame, self.cfg.receiver_frame, rospy.Time(0)).transform)
-                # static, read once: stop listening (every /tf message cost both sides time)
-                self.tf_listener.unregister()
             except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
                     tf2_ros.ExtrapolationException) as e:
                 self.t_base_camera = None

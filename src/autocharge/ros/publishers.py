@@ -14,7 +14,8 @@ class Publisher(rospy.Publisher):
         try:
             super().publish(*args, **kwargs)
         except rospy.ROSException:
-            if not rospy.is_shutdown():
+            # requested, not is_shutdown(): rospy closes the topics before it raises that flag
+            if not rospy.core.is_shutdown_requested():
                 raise
             rospy.logdebug("%s: not published, the node is shutting down", self.resolved_name)
 
