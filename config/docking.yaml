@@ -49,6 +49,10 @@ controller: smooth
 # [s] no camera frame (ar_pose_marker) this long, in sim time and wall clock, during a goal:
 # the goal fails (failed_to_detect_dock) and the robot is stopped. Default 2.0.
 frame_timeout: 2.0
+# [s] sim time: no camera frame this long during a goal (a stalled camera or detector) stops the
+# robot at once; the goal goes on when frames return. More than two camera periods (a lockstep
+# simulation's clock runs a frame ahead of the answer). Default 0.25.
+frame_overdue: 0.25
 # [s] a battery_state older than this no longer confirms charging. Default 3.0.
 battery_timeout: 3.0
 # [s] the whole undocking, when the goal gives no max_undocking_time: timeout. Default 30.0.

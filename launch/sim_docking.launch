@@ -34,6 +34,9 @@
   <arg name="chain_config" default="$(find autocharge)/config/chain_fixed.yaml" doc="drive firmware: the drive chain (supply, motors, PI gains, dead-band feed-forward): config/chain_fixed.yaml or config/chain_thesis.yaml"/>
   <arg name="serial_link" default="$(optenv ROS_HOME /tmp)/autocharge_base_sim" doc="drive firmware: path of the link to the simulated firmware's serial port"/>
   <arg name="camera_image" default="camera/image_raw" doc="image topic the detector reads (a test may put a relay between)"/>
+  <arg name="camera_info" default="camera/camera_info" doc="camera_info topic the detector reads (a test may put a relay between)"/>
+  <arg name="detector_respawn" default="false" doc="roslaunch restarts the tag detector when it dies"/>
+  <arg name="bridge_clock" default="/clock" doc="topic the bridge publishes sim time on; every other node reads /clock (a test may put a relay between)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -54,6 +57,7 @@
     <arg name="helper_prefix" value="$(arg helper_prefix)"/>
     <arg name="drive" value="$(arg drive)"/>
     <arg name="serial_link" value="$(arg serial_link)"/>
+    <arg name="clock_topic" value="$(arg bridge_clock)"/>
   </include>
 
   <include file="$(find autocharge)/launch/includes/docking_stack.launch.xml">
@@ -62,6 +66,8 @@
     <arg name="docks_file" value="$(arg docks_file)"/>
     <arg name="dock" value="$(eval dock_id if dock_on_start else '')"/>
     <arg name="camera_image" value="$(arg camera_image)"/>
+    <arg name="camera_info" value="$(arg camera_info)"/>
+    <arg name="detector_respawn" value="$(arg detector_respawn)"/>
     <arg name="distance_angle" value="$(arg distance_angle)"/>
     <arg name="distance_angle_prefix" value="$(arg helper_prefix)"/>
   </include>

@@ -7,9 +7,11 @@
   <arg name="output_frame" default="" doc="frame the tag poses are published in; empty = the image's frame"/>
   <arg name="marker_size" default="15.0" doc="[cm] edge of the tag's black square"/>
   <arg name="publish_ambiguous" default="" doc="true/false: also publish ambiguous poses with confidence 0; empty = as the YAML"/>
+  <arg name="respawn" default="false" doc="roslaunch restarts the node when it dies"/>
   <arg name="config" default="$(find autocharge)/config/detector.yaml" doc="detector parameters (YAML)"/>
 
-  <node pkg="autocharge" type="tag_detector" name="tag_detector" output="screen">
+  <node pkg="autocharge" type="tag_detector" name="tag_detector" output="screen"
+        respawn="$(arg respawn)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="marker_size" value="$(arg marker_size)"/>
     <param name="output_frame" value="$(arg output_frame)"/>

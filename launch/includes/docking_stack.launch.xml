@@ -17,6 +17,7 @@
   <arg name="dock" default="" doc="dock id to dock at as soon as the node starts; empty = wait for a dock_robot goal"/>
   <arg name="ar_pose_marker" default="ar_pose_marker" doc="AlvarMarkers topic the docking node takes its camera frames from"/>
   <arg name="distance_angle_prefix" default="" doc="launch-prefix of the distance_angle node (the simulation nices it)"/>
+  <arg name="detector_respawn" default="false" doc="roslaunch restarts the tag detector when it dies"/>
   <arg name="distance_angle" default="true" doc="run the distance_angle node (the thesis's measurement on its own topic, for the record and the plots; the docking node measures by itself)"/>
 
   <!-- Ambiguous poses (IPPE's two solutions indistinguishable, far away) are published with
@@ -28,6 +29,7 @@
     <arg name="output_frame" value="$(arg output_frame)"/>
     <arg name="marker_size" value="$(arg marker_size)"/>
     <arg name="publish_ambiguous" value="true"/>
+    <arg name="respawn" value="$(arg detector_respawn)"/>
   </include>
 
   <node if="$(arg distance_angle)" pkg="autocharge" type="distance_angle" name="distance_angle" output="screen"

@@ -26,6 +26,7 @@
   <arg name="drive" default="ideal" doc="ideal: velocity-controlled wheels; firmware: the firmware under simavr with the robot's own base nodes (launch/includes/robot_base.launch.xml)"/>
   <arg name="serial_link" default="$(optenv ROS_HOME /tmp)/autocharge_base_sim" doc="drive firmware: path of the link to the simulated firmware's serial port"/>
   <arg name="firmware" value="$(eval drive == 'firmware')"/>
+  <arg name="clock_topic" default="/clock" doc="topic the bridge publishes sim time on (and reads it from)"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find autocharge)/urdf/robot.urdf"/>
@@ -54,6 +55,7 @@
     <param name="firmware_harness" value="$(find autocharge)/firmware/sim/build/base_cosim"/>
     <param name="serial_link" value="$(arg serial_link)"/>
     <param name="seed" value="$(arg seed)"/>
+    <remap from="/clock" to="$(arg clock_topic)"/>
   </node>
 
   <group if="$(arg firmware)">

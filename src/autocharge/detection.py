@@ -366,6 +366,10 @@ class TagDetector:
         self._cells = tag_image.cells(self.config.dictionary)
         self._tracks = {}      # id -> (t [s], T_fixed_tag 4x4) of the last confident pose
 
+    def reset_tracks(self):
+        """Forget the previous poses (time went back: they belong to another time line)."""
+        self._tracks = {}
+
     def detect(self, image, K, D=None, color="rgb", t=None, T_fixed_camera=None):
         """Tags in ``image`` (gray, RGB(A), or BGR(A) with color="bgr") seen by a camera of
         intrinsics ``K`` (3x3 [px]) and distortion ``D`` (OpenCV order, None for none).

@@ -14,6 +14,11 @@ camera frame (``frame()``), the active task's, or a stop when no goal is active 
 its controller's final state; ``cancel()`` and a new goal end it at once with a stop. When the
 frames stop for ``frame_timeout``, ``watchdog()`` ends it (FailedToDetectDock) with a stop:
 no command is given between frames otherwise, so that each frame has exactly its one answer.
+Two faults stop the robot between frames all the same: ``halt()`` (the frames are overdue,
+``overdue()``, or their source is gone) gives one stop and keeps the task, which the next frame
+resumes; time going back (a frame stamped before the task's last cycle, or the clock itself,
+``jumped_back()``: a replayed bag restarted) ends the task (TimeJumpedBack) with a stop, as
+its measurements and time limits belong to the old time line.
 
 Every way a task ends is an ``Outcome`` with a code: ``none`` on success, else the ``code`` of
 the typed failure (``autocharge.smooth_docking.DockingError`` and its subclasses, plus
@@ -57,6 +62,11 @@ def feedback_state(state):
 class DockNotInDatabase(DockingError):
     """The goal names a dock the database does not have."""
     code = "dock_not_in_db"
+
+
+class TimeJumpedBack(FailedToDetectDock):
+    """Time went back during a task (the clock or the frames' stamps): its measurements,
+    filters and time limits are on a time line that is gone."""
 
 
 class Cancelled(DockingError):
@@ -183,15 +193,21 @@ class DockingTasks:
 
 class DockingRunner:
     """Exactly one Command per camera frame (see the module docstring). ``frame_timeout`` [s]:
-    without a frame for this long, ``watchdog()`` ends the task. ``ended(task)`` is called once
-    for every task that ends."""
+    without a frame for this long, ``watchdog()`` ends the task; ``frame_overdue`` [s] (None:
+    never): without a frame for this long, ``overdue()`` stops the robot. ``ended(task)`` is
+    called once for every task that ends."""
 
-    def __init__(self, frame_timeout=2.0, ended=None):
+    def __init__(self, frame_timeout=2.0, ended=None, frame_overdue=None):
         self.frame_timeout = check("frame_timeout", frame_timeout, 0.0, low_open=True)
+        self.frame_overdue = (None if frame_overdue is None
+                              else check("frame_overdue", frame_overdue, 0.0, low_open=True))
         self.ended = ended if ended is not None else (lambda task: None)
         self.task = None              # type: Optional[Task]
         self.cycled = None            # type: Optional[Task] the task of the last Command given
         self.last_cycle = None        # [s] time of the last cycle (None: none yet)
+        self.cycle_stamp = None       # [s] stamp of the active task's last cycle (None: none)
+        self.last_frame = None        # [s] stamp of the last frame, or the task's start time
+        self.halted = False           # stopped between frames (halt()) since the last frame
         self.resting = IDLE           # state of the stops without a task
         self.skipped = 0              # [-] frames answered with a stop for want of an odom pose
 
@@ -200,7 +216,9 @@ class DockingRunner:
         first frame). A task still running ends as cancelled: then the stop to publish at once
         is returned, else None."""
         cmd = self.cancel("replaced by a new %s goal" % task.kind)
-        self.task, self.last_cycle = task, t
+        self.task, self.last_cycle, self.cycle_stamp = task, t, None
+        if t is not None:
+            self.last_frame = t
         return cmd
 
     def idle(self):
@@ -212,8 +230,37 @@ class DockingRunner:
         no task was active."""
         return self._end(Cancelled(why), IDLE)
 
+    def halt(self, why):
+        """Stop between frames, keeping the task (the next frame resumes it): the stop to
+        publish at once, or None when no task runs or it is already halted since the last
+        frame."""
+        if self.task is None or self.halted:
+            return None
+        self.halted = True
+        state = self.task.last.state if self.task.last is not None else IDLE
+        return stop(state, why)
+
+    def overdue(self, t):
+        """At time ``t`` [s]: the halt() stop when a task runs and no frame came for more than
+        frame_overdue [s] after the last one (or the task's start); None otherwise."""
+        if (self.frame_overdue is None or self.last_frame is None
+                or t - self.last_frame <= self.frame_overdue):
+            return None
+        return self.halt("no camera frame for %.2f s" % (t - self.last_frame))
+
+    def jumps_back(self, t):
+        """True when a frame stamped ``t`` [s] lies before the active task's last cycle."""
+        return self.task is not None and self.cycle_stamp is not None and t < self.cycle_stamp
+
+    def jumped_back(self, why):
+        """Time went back (``why`` says how): end the active task (TimeJumpedBack) and return
+        the stop to publish at once; None when no task was active."""
+        self.last_frame = None
+        return self._end(TimeJumpedBack("time jumped back: %s" % why), FAILED)
+
     def _end(self, error, resting):
         task, self.task, self.cycled, self.resting = self.task, None, None, resting
+        self.cycle_stamp = None
         if task is None:
             return None
         retries = task.last.retries if task.last is not None else 0
@@ -226,6 +273,13 @@ class DockingRunner:
         id -> TagObservation) and base_link's odom Pose2D at ``t`` (None: unknown, then a stop
         without a cycle)."""
         self.cycled = None
+        self.halted = False
+        if self.jumps_back(t):
+            cmd = self.jumped_back("frame at t=%.3f s after a cycle at t=%.3f s"
+                                   % (t, self.cycle_stamp))
+            self.last_frame = t
+            return cmd
+        self.last_frame = t
         if self.task is None:
             return self.idle()
         if odom_pose is None:
@@ -249,7 +303,7 @@ class DockingRunner:
 
     def _cycle(self, t, tags, odom_pose):
         task = self.cycled = self.task
-        self.last_cycle = t
+        self.last_cycle = self.cycle_stamp = t
         try:
             cmd = task.update(t, tags, odom_pose)
         except ValueError as e:  # non-finite time or pose: stop, keep the task

@@ -264,7 +264,7 @@ def test_the_yaml_keys_are_the_configs_fields():
     fields = set()
     for cls in (DockingConfig, ThesisTaskConfig, UndockingConfig):
         fields |= set(vars(cls()))
-    node = {"controller", "frame_timeout", "battery_timeout"}  # the ROS node's own keys
+    node = {"controller", "frame_timeout", "frame_overdue", "battery_timeout"}  # the ROS node's own keys
     # distance_min: each dock's, from the dock database
     assert keys == (fields | node) - {"distance_min"}
     assert "station" in load_docks(config / "docks.yaml")
@@ -335,3 +335,40 @@ def test_watchdog_ends_the_goal_only_when_frames_stop():
     assert (cmd.state, cmd.linear, cmd.angular) == (sd.FAILED, 0.0, 0.0)
     assert task.outcome.code == "failed_to_detect_dock" and ended == [task]
     assert runner.watchdog(10.0) is None  # nothing runs any more
+
+
+def test_overdue_frames_stop_once_and_the_next_frame_resumes():
+    runner = DockingRunner(frame_timeout=2.0, frame_overdue=0.25)
+    task = tasks("thesis").dock("station")
+    runner.start(task, 0.0)
+    assert runner.frame(0.1, frame(2.0, 0.0), ORIGIN).linear > 0.0
+    assert runner.overdue(0.35) is None                  # 0.25 s: not yet overdue
+    cmd = runner.overdue(0.4)                            # 0.3 s without a frame: a stop
+    assert (cmd.state, cmd.linear, cmd.angular) == (thesis.PHASE2, 0.0, 0.0)
+    assert runner.overdue(0.5) is None and task.outcome is None  # once; the task goes on
+    assert runner.frame(0.6, frame(2.0, 0.0), ORIGIN).linear > 0.0  # resumed
+    assert runner.halt("the detector died").linear == 0.0
+    assert runner.halt("again") is None
+    runner.cancel()
+    assert runner.overdue(10.0) is None and runner.halt("no task") is None
+    assert DockingRunner().overdue(100.0) is None        # frame_overdue None: never
+
+
+def test_time_going_back_ends_the_task_stopped():
+    ended = Ended()
+    runner = DockingRunner(ended=ended)
+    task = tasks("thesis").dock("station")
+    runner.start(task, 5.0)
+    runner.frame(5.1, frame(2.0, 0.0), ORIGIN)
+    assert runner.frame(5.1, frame(2.0, 0.0), ORIGIN).linear > 0.0  # the same stamp again: fine
+    assert runner.jumps_back(5.0) and not runner.jumps_back(5.2)
+    cmd = runner.frame(1.0, frame(2.0, 0.0), ORIGIN)     # a bag restarted
+    assert (cmd.state, cmd.linear, cmd.angular) == (sd.FAILED, 0.0, 0.0)
+    assert task.outcome.code == "failed_to_detect_dock" and ended == [task]
+    assert "time jumped back" in task.outcome.message
+    assert runner.frame(1.1, frame(2.0, 0.0), ORIGIN).state == sd.FAILED  # idle, stopped
+    second = tasks("thesis").dock("station")
+    runner.start(second, 2.0)
+    cmd = runner.jumped_back("the clock went from 2.0 s to 1.0 s")  # the clock, between frames
+    assert cmd.linear == 0.0 and second.outcome.code == "failed_to_detect_dock"
+    assert runner.jumped_back("nothing runs") is None

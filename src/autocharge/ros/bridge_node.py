@@ -192,6 +192,7 @@ class BridgeNode:
         self._contact = False
         self._contact_sent = False
         self._first_cmd = True
+        self._commanded = False             # the world's last command was still active
         self._covariance = _covariance()
         self._outstanding = None            # [s] stamp of a frame whose answer is still to act
         self._encoders_since_frame = 0      # firmware wheel_encoder messages since that frame
@@ -314,6 +315,8 @@ class BridgeNode:
                 stages.start("physics")
                 world.step()
                 stages.stop()
+                if not firmware:
+                    self._log_command_timeout(t)
                 delay = pacer.update(world.time, time.monotonic())
                 if delay > 0.0:
                     time.sleep(delay)
@@ -328,6 +331,14 @@ class BridgeNode:
             self._log_costs()
             rospy.loginfo("pybullet_bridge: wheels stopped, pybullet disconnected at t=%.3f s",
                           world.time)
+
+    def _log_command_timeout(self, t):
+        """Warn when the last cmd_vel has timed out (cmd_timeout) and the wheels stop on it."""
+        active = self.world.command_active()
+        if self._commanded and not active:
+            rospy.logwarn("pybullet_bridge: no cmd_vel for cmd_timeout %.2f s: wheels stopped at "
+                          "t=%.3f s" % (self.cfg.cmd_timeout, t))
+        self._commanded = active
 
     def _log_costs(self):
         """Log where the wall time of a camera frame went, and the pipeline's latency."""

@@ -13,6 +13,11 @@ orientation is not trusted (autocharge.detection: ambiguous, the mirror pose not
 such a pose is drawn amber and kept off tf. ``~publish_ambiguous`` false leaves them out.
 With ``~odom_frame`` the previous pose of a tag is carried to the next frame through tf's
 camera motion in that frame; otherwise the camera counts as still between frames.
+
+Bad input is named in the log (throttled) and ignored: an image of another size than
+camera_info's or of an encoding not handled is dropped; a camera_info that cannot be used (zeros
+in K) keeps the last good calibration; an image stamped before the last one (the clock jumped
+back: a replayed bag restarted) is processed, without the tracked poses of the old time line.
 """
 import dataclasses
 
@@ -130,8 +135,9 @@ class DetectorNode:
         try:
             self.camera = camera_from_info(info)
         except ValueError as e:
-            self.camera = None
-            rospy.logwarn_throttle(5.0, "tag_detector: %s" % e)
+            # one bad message does not undo a good calibration
+            rospy.logwarn_throttle(5.0, "tag_detector: %s: ignored, %s" % (
+                e, "keeping the last good one" if self.camera is not None else "none yet"))
 
     def camera_motion(self, frame, stamp):
         """(t [s] for tracking, T_odom_camera or None): tracking off (t None) when odom_frame
@@ -154,6 +160,11 @@ class DetectorNode:
         # again with the same stamp (the simulation's lockstep start re-sends its first frame)
         if self.last_stamp is not None and 0.0 < t - self.last_stamp < 0.95 * self.period:
             return
+        if self.last_stamp is not None and t < self.last_stamp:
+            rospy.logwarn_throttle(5.0, "tag_detector: image stamped t=%.3f s after one at "
+                                   "t=%.3f s: time jumped back, tracking restarted"
+                                   % (t, self.last_stamp))
+            self.detector.reset_tracks()
         if self.camera is None:
             rospy.logwarn_throttle(5.0, "tag_detector: no usable camera_info yet, image dropped")
             return

@@ -19,6 +19,13 @@ does (autocharge.ros.tag_frames, thesis 4.2.1, parameters under ``~measurement/`
 with base_link's odom pose at that stamp. Charging is read from ``battery_state``
 (sensor_msgs/BatteryState: CHARGING or FULL = charging), the same topic on the robot.
 
+Faults between frames (autocharge.docking_task.DockingRunner): frames overdue by more than
+``~frame_overdue`` of sim time (a stalled camera or detector), or ``ar_pose_marker`` losing its
+last publisher (the detector died; checked every POLL of wall clock, as a lockstep simulation's
+clock stands while it waits for the answer) stop the robot at once, once, and say so; the task
+goes on when frames return, and ends after ``~frame_timeout``. Time going back (the clock or a
+frame's stamp: a replayed bag restarted) ends the task with failed_to_detect_dock, stopped.
+
 Zero velocity goes out at once on cancel, on preemption by a new goal, on node shutdown, and as
 the answer to the frame in which a docking fails or ends. A cancel between frames is an extra
 cmd_vel out of the lockstep's order: a lockstep simulation may run one frame ahead after it.
@@ -64,10 +71,13 @@ class DockingNodeConfig:
     docks_file: str = ""                # dock database YAML; "" = the package's config/docks.yaml
     dock_on_start: str = ""             # dock id to dock at on start-up; "" = wait for a goal
     frame_timeout: float = 2.0          # [s] no camera frame this long: the goal fails, stopped
+    frame_overdue: float = 0.25         # [s] sim time: no camera frame this long, stopped at once
     battery_timeout: float = 3.0        # [s] battery_state older than this confirms no charging
 
     def __post_init__(self):
         self.frame_timeout = check("frame_timeout", self.frame_timeout, 0.0, low_open=True)
+        self.frame_overdue = check("frame_overdue", self.frame_overdue, 0.0, self.frame_timeout,
+                                   low_open=True)
         self.battery_timeout = check("battery_timeout", self.battery_timeout, 0.0, low_open=True)
 
 
@@ -117,7 +127,7 @@ class DockingNode:
                                   thesis_task, undocking, extraction, self.charging)
         rospy.loginfo("docking: controller %s, docks %s from %s", cfg.controller,
                       ", ".join(sorted(self.tasks.docks)), docks_file)
-        self.runner = DockingRunner(cfg.frame_timeout, self.on_ended)
+        self.runner = DockingRunner(cfg.frame_timeout, self.on_ended, cfg.frame_overdue)
         self.reader = FrameReader(frames.camera_frame, frames.odom_frame, frames.base_frame,
                                   frames.tf_timeout)
         self.lock = threading.Lock()  # frames, timer, battery and the action threads
@@ -125,6 +135,9 @@ class DockingNode:
         self.frame_wall = time.monotonic()  # [s] wall clock of the last camera frame
         self.ready = False            # tf has been there for a control cycle
         self.ended = []               # tasks ended since the last publish (logged after it)
+        self.timer_now = None         # [s] sim time at the last watchdog check
+        self.source_connected = False  # ar_pose_marker has a publisher (POLL ago)
+        self.source_lost = False      # ... and has lost it once
         # written in this thread: a lockstep simulation waits for it
         self.cmd_pub = sync_publisher("cmd_vel", Twist, tcp_nodelay=True)
         self.state_pub = rospy.Publisher("docking_state", DockingState, queue_size=10)
@@ -139,9 +152,12 @@ class DockingNode:
             except DockingError as e:
                 rospy.logerr("docking: dock_on_start: %s", e)
         rospy.Subscriber("battery_state", BatteryState, self.on_battery, queue_size=1)
-        rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_frame, queue_size=1,
-                         tcp_nodelay=True)
-        self.timer = rospy.Timer(rospy.Duration(1.0 / WATCHDOG_RATE), self.on_timer)
+        self.frame_sub = rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_frame,
+                                          queue_size=1, tcp_nodelay=True)
+        # reset: a clock going back must not end the timer's thread (rospy raises
+        # ROSTimeMovedBackwardsException in its sleep); on_timer names the jump
+        self.timer = rospy.Timer(rospy.Duration(1.0 / WATCHDOG_RATE), self.on_timer, reset=True)
+        threading.Thread(target=self.watch_source, name="frame_source", daemon=True).start()
         self.dock_server.start()
         self.undock_server.start()
 
@@ -155,7 +171,11 @@ class DockingNode:
     def on_frame(self, msg):
         stamp = msg.header.stamp if not msg.header.stamp.is_zero() else rospy.Time.now()
         odom, tags = None, {}
-        if self.runner.task is not None:  # tf only when a goal needs it (waits outside the lock)
+        if self.runner.jumps_back(stamp.to_sec()):
+            rospy.logwarn("docking: camera frame stamped t=%.3f s, before the last cycle at "
+                          "t=%.3f s: time jumped back, the goal ends, stopped"
+                          % (stamp.to_sec(), self.runner.cycle_stamp))
+        elif self.runner.task is not None:  # tf only when a goal needs it (waits outside the lock)
             odom = self.reader.odom_pose(stamp)
             tags, missing = self.reader.tags(msg)
             if not self.ready:
@@ -175,12 +195,48 @@ class DockingNode:
             self.charging.update(stamp, msg.power_supply_status in CHARGING_STATES)
 
     def on_timer(self, _event):
-        # frames missing in sim time and in wall clock: a lockstep simulation's clock jumps at
-        # its start (and stands while it waits), which alone is no missing frame
-        if time.monotonic() - self.frame_wall < self.cfg.frame_timeout:
-            return
+        now = rospy.get_time()
         with self.lock:
-            self.stop_now(self.runner.watchdog(rospy.get_time()))
+            last, self.timer_now = self.timer_now, now
+            if last is not None and now < last:
+                rospy.logwarn("docking: sim time jumped back %.3f s (from t=%.3f s to t=%.3f s)%s"
+                              % (last - now, last, now, ": the goal ends, stopped"
+                                 if self.runner.task is not None else ""))
+                self.stop_now(self.runner.jumped_back("the clock went from t=%.3f s to t=%.3f s"
+                                                      % (last, now)))
+                return
+            cmd = self.runner.overdue(now)
+            if cmd is not None:
+                rospy.logwarn("docking: no camera frame (ar_pose_marker) for %.2f s of sim time, "
+                              "camera or detector stalled: stopped until frames return"
+                              % (now - self.runner.last_frame))
+                self.stop_now(cmd)
+            # the goal fails on frames missing in sim time and in wall clock: a lockstep
+            # simulation's clock jumps at its start (and stands while it waits), which alone is
+            # no missing frame
+            if time.monotonic() - self.frame_wall >= self.cfg.frame_timeout:
+                self.stop_now(self.runner.watchdog(now))
+
+    def watch_source(self):
+        """Wall clock, every POLL: ar_pose_marker losing its last publisher (the detector died)
+        stops the robot at once; a lockstep simulation's clock stands meanwhile, waiting for the
+        answer to a frame that will not come, so a sim-time check would come a frame late."""
+        while not rospy.is_shutdown():
+            time.sleep(POLL)
+            connected = self.frame_sub.get_num_connections() > 0
+            if connected == self.source_connected:
+                continue
+            self.source_connected = connected
+            with self.lock:
+                if connected:
+                    if self.source_lost:
+                        rospy.loginfo("docking: ar_pose_marker has a publisher again")
+                    continue
+                self.source_lost = True
+                cmd = self.runner.halt("ar_pose_marker lost its publisher")
+                rospy.logwarn("docking: ar_pose_marker lost its last publisher (tag_detector "
+                              "died?)%s" % (": stopped until frames return" if cmd else ""))
+                self.stop_now(cmd)
 
     # ---- output ---------------------------------------------------------------------------
     def publish(self, cmd, stamp):

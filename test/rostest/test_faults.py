@@ -1,0 +1,399 @@
+#!/usr/bin/env python3
+"""rostest: faults injected during a simulated docking (issue 15). One scenario per .test file,
+chosen by ``~scenario``; each sends a dock_robot goal, reaches its fault on purpose once the
+approach is under way (fault_injection.py's relays, or a SIGKILL), and asserts
+
+(a) the robot ends stopped by ground truth (ground_truth/odom: speed < STOP_SPEED, turn rate
+    < STOP_TURN_RATE; the wheels' speeds in joint_states below STOP_SPEED at the rim; every
+    cmd_vel after the end zero), within the scenario's bound in sim time,
+(b) nothing crashed: every node that should survive answers the master's ping (a killed node
+    stays registered: its ping fails),
+(c) the log names the fault: a WARN (or worse) on /rosout from the node that saw it.
+
+Every bound is in sim time (the bridge's lockstep clock); the wall clock only limits how long
+the test waits.
+"""
+import math
+import os
+import signal
+import sys
+import threading
+import time
+import unittest
+import xmlrpc.client
+
+import actionlib
+import rosgraph
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import JointState
+
+from autocharge.docks import load_docks
+from autocharge.geometry import yaw_from_quaternion
+from autocharge.msg import AlvarMarkers, DockAction, DockGoal, DockResult
+from autocharge.robot_model import package_robot
+
+from fault_injection import BAD_ENCODING, BAD_SIZE, CameraRelay, ClockRelay
+
+WAIT = 240.0             # [s] wall clock for a goal's result (a stall costs 1 s wall a frame)
+SERVER_WAIT = 60.0       # [s] wall clock for the action server to come up
+EVENT_WAIT = 60.0        # [s] wall clock for an awaited event (a stop, a log line)
+STOP_SPEED = 0.005       # [m/s] true speed of a stopped robot (the charger's own threshold)
+STOP_TURN_RATE = 0.02    # [rad/s] true turn rate of a stopped robot
+SETTLE = 1.0             # [s] sim time after the end before the robot is judged stopped
+TRIGGER_DISTANCE = 1.5   # [m] estimated camera distance in the approach at which the fault comes
+CAMERA_PERIOD = 0.1      # [s] sim time between camera frames (config/sim.yaml camera_rate 10 Hz)
+CMD_TIMEOUT = 0.5        # [s] sim time: the bridge stops the wheels without cmd_vel (sim.yaml)
+FRAME_OVERDUE = 0.25     # [s] sim time: the docking node stops without frames (docking.yaml)
+WHEEL_ACCEL = 1.0        # [m/s^2] the wheels' rim acceleration limit (sim.yaml)
+TRUTH_STEP = 0.05        # [s] sim time between ground-truth messages (update_rate 20 Hz)
+CLOCK_LAG = 0.05         # [s] sim time the test's clock may lag the bridge's (one /clock tick)
+STALL = 2.0              # [s] sim time the camera stalls
+JUMP = 5.0               # [s] the clock set back by this
+BAD_FRAMES = 4           # frames spoilt: wrong size and wrong encoding, alternately
+BAD_INFOS = 5            # camera_infos with zeros in K
+PAD_TOL = 0.02           # [m] receiver on the pad: the simulated charger's radial tolerance
+ROBOT = package_robot()
+# the nodes of sim_docking.launch (dock_on_start false, no recording) that must stay up
+NODES = ("/pybullet_bridge", "/robot_state_publisher", "/station_state_publisher",
+         "/tag_detector", "/docking", "/dock_monitor")
+FAILURE_CODES = (DockResult.FAILED_TO_DETECT_DOCK, DockResult.FAILED_TO_CONTROL,
+                 DockResult.FAILED_TO_CHARGE, DockResult.TIMEOUT)
+
+
+class Recorder:
+    """The latest ground truth, the cmd_vel, the wheels, the log and the markers, with sim
+    times [s] (ground truth by its stamp, the rest by arrival)."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.odom, self.joints = None, None
+        self.truth = []    # (stamp [s], v [m/s], |w| [rad/s], max rim speed [m/s])
+        self.cmds = []     # (sim time, wall time, Twist)
+        self.logs = []     # rosgraph_msgs/Log
+        self.markers = []  # stamps [s] of ar_pose_marker
+        rospy.Subscriber("ground_truth/odom", Odometry, self.on_odom, queue_size=10)
+        rospy.Subscriber("joint_states", JointState, self.on_joints, queue_size=10)
+        rospy.Subscriber("cmd_vel", Twist, self.on_cmd, queue_size=100)
+        rospy.Subscriber("/rosout", Log, self.on_log, queue_size=1000)
+        rospy.Subscriber("ar_pose_marker", AlvarMarkers, self.on_markers, queue_size=100)
+
+    def on_odom(self, msg):
+        t = msg.twist.twist
+        with self.lock:
+            self.odom = msg
+            self.truth.append((msg.header.stamp.to_sec(), math.hypot(t.linear.x, t.linear.y),
+                               abs(t.angular.z), self.rim_speed()))
+
+    def on_joints(self, msg):
+        with self.lock:
+            self.joints = msg
+
+    def on_cmd(self, msg):
+        with self.lock:
+            self.cmds.append((rospy.get_time(), time.monotonic(), msg))
+
+    def on_log(self, msg):
+        with self.lock:
+            self.logs.append(msg)
+
+    def on_markers(self, msg):
+        with self.lock:
+            self.markers.append(msg.header.stamp.to_sec())
+
+    def rim_speed(self):
+        """[m/s] the faster wheel's rim speed (lock held; inf before joint_states)."""
+        if self.joints is None:
+            return math.inf
+        return max(abs(w) for w in self.joints.velocity) * ROBOT.wheel_radius
+
+    def speed(self):
+        with self.lock:
+            t = self.odom.twist.twist
+        return math.hypot(t.linear.x, t.linear.y), abs(t.angular.z)
+
+    def pose(self):
+        with self.lock:
+            p = self.odom.pose.pose
+        q = p.orientation
+        return p.position.x, p.position.y, yaw_from_quaternion((q.x, q.y, q.z, q.w))
+
+    def stopped_at(self, after):
+        """Stamp [s] of the first ground truth after sim time ``after`` with the robot
+        stopped (speed, turn rate and rims), waiting for it; None if it never came."""
+        deadline = time.monotonic() + EVENT_WAIT
+        while time.monotonic() < deadline:
+            with self.lock:
+                for t, v, w, rim in self.truth:
+                    if t >= after and v < STOP_SPEED and w < STOP_TURN_RATE and rim < STOP_SPEED:
+                        return t
+            time.sleep(0.02)
+        return None
+
+    def moving_after(self, start, end):
+        """Ground truth samples in [start, end] [s] with the robot moving."""
+        with self.lock:
+            return [(t, v, w) for t, v, w, _ in self.truth
+                    if start <= t <= end and (v >= STOP_SPEED or w >= STOP_TURN_RATE)]
+
+    def warning(self, node, *words, wait=EVENT_WAIT):
+        """The first WARN or worse of ``node`` naming all ``words``, waiting for it."""
+        deadline = time.monotonic() + wait
+        while True:
+            with self.lock:
+                for m in self.logs:
+                    if m.name == node and m.level >= Log.WARN and all(w in m.msg for w in words):
+                        return m
+            if time.monotonic() >= deadline:
+                return None
+            time.sleep(0.05)
+
+    def commands_since(self, wall):
+        with self.lock:
+            return [(s, c) for s, w, c in self.cmds if w >= wall]
+
+
+def sleep_sim(seconds):
+    end = rospy.get_time() + seconds
+    while rospy.get_time() < end and not rospy.is_shutdown():
+        time.sleep(0.01)
+
+
+def node_pid(name):
+    """PID of a node by its XML-RPC API, None when it does not answer (killed)."""
+    try:
+        uri = rosgraph.Master("/test_faults").lookupNode(name)
+        code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/test_faults")
+        return pid if code == 1 else None
+    except (OSError, rosgraph.MasterError, xmlrpc.client.Error):
+        return None
+
+
+class FaultTest(unittest.TestCase):
+    def setUp(self):
+        rospy.init_node("test_faults")
+        self.scenario = rospy.get_param("~scenario")
+        self.clock = ClockRelay() if self.scenario == "clock_jump" else None
+        self.camera = CameraRelay()
+        self.rec = Recorder()
+        self.dock = actionlib.SimpleActionClient("dock_robot", DockAction)
+        self.assertTrue(self.dock.wait_for_server(rospy.Duration(SERVER_WAIT)), "no action server")
+        deadline = time.monotonic() + SERVER_WAIT
+        while self.rec.odom is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        self.assertIsNotNone(self.rec.odom, "no ground truth")
+        self.pids = {n: node_pid(n) for n in NODES}
+        self.assertTrue(all(self.pids.values()), self.pids)
+
+    def test_scenario(self):
+        getattr(self, "scenario_" + self.scenario)()
+
+    # ---- helpers --------------------------------------------------------------------------
+    def start_goal(self, inject):
+        """Send the dock goal; ``inject()`` once the approach is TRIGGER_DISTANCE from the tag.
+        Returns an Event set after the injection."""
+        done = threading.Event()
+
+        def on_feedback(fb):
+            if not done.is_set() and fb.phase == "approach" and fb.distance < TRIGGER_DISTANCE:
+                rospy.loginfo("test: %s at %.2f m, t=%.3f s", self.scenario, fb.distance,
+                              rospy.get_time())
+                inject()
+                done.set()
+
+        self.dock.send_goal(DockGoal("station", 0.0), feedback_cb=on_feedback)
+        self.assertTrue(done.wait(WAIT), "the approach never came within %.1f m" % TRIGGER_DISTANCE)
+        return done
+
+    def result(self):
+        self.assertTrue(self.dock.wait_for_result(rospy.Duration(WAIT)), "no result in time")
+        state, result = self.dock.get_state(), self.dock.get_result()
+        report("%s result: state %d, error_code %d: %s" % (self.scenario, state,
+                                                             result.error_code, result.error_msg))
+        return state, result
+
+    def assert_ended(self, state, result, codes=FAILURE_CODES):
+        """Succeeded (charging on the pad), or aborted with one of ``codes``."""
+        if state == GoalStatus.SUCCEEDED:
+            self.assertTrue(result.success)
+            self.assert_charged()
+        else:
+            self.assertEqual(state, GoalStatus.ABORTED, result.error_msg)
+            self.assertIn(result.error_code, codes, result.error_msg)
+
+    def assert_charged(self):
+        dock = load_docks(rospy.get_param("~docks_file"))["station"]
+        x, y, yaw = self.rec.pose()
+        px, py = dock.pad_in_world()
+        rx, ry = x + ROBOT.receiver[0] * math.cos(yaw), y + ROBOT.receiver[0] * math.sin(yaw)
+        self.assertLess(math.hypot(rx - px, ry - py), PAD_TOL, "receiver off the pad")
+
+    def assert_stopped(self, answered=True):
+        """Every cmd_vel from now on zero (and some, when the pipeline still answers), the robot
+        and its wheels still SETTLE later."""
+        wall = time.monotonic()
+        sleep_sim(SETTLE)
+        cmds = self.rec.commands_since(wall)
+        if answered:
+            self.assertTrue(cmds, "no cmd_vel answered the frames after the end")
+        for _, c in cmds:
+            self.assertEqual((c.linear.x, c.angular.z), (0.0, 0.0), "cmd_vel after the end")
+        v, w = self.rec.speed()
+        self.assertLess(v, STOP_SPEED, "robot still moving")
+        self.assertLess(w, STOP_TURN_RATE, "robot still turning")
+        with self.rec.lock:
+            rim = self.rec.rim_speed()
+        self.assertLess(rim, STOP_SPEED, "wheels still turning")
+
+    def assert_alive(self, *except_nodes, respawned=()):
+        """Every node but ``except_nodes`` answers; those in ``respawned`` with a new PID,
+        the others with the one they had."""
+        for node in NODES:
+            if node in except_nodes:
+                continue
+            pid = node_pid(node)
+            self.assertIsNotNone(pid, "%s died" % node)
+            if node in respawned:
+                self.assertNotEqual(pid, self.pids[node], "%s not respawned" % node)
+            else:
+                self.assertEqual(pid, self.pids[node], "%s restarted" % node)
+
+    def assert_logged(self, node, *words):
+        m = self.rec.warning(node, *words)
+        self.assertIsNotNone(m, "no WARN from %s naming %s" % (node, words))
+        report("%s logged by %s: %s" % (self.scenario, node, m.msg))
+
+    def kill(self, node):
+        """SIGKILL (no shutdown hook, no last zero); (sim time, rim speed [m/s]) at the kill."""
+        pid = node_pid(node)
+        self.assertIsNotNone(pid)
+        with self.rec.lock:
+            rim = self.rec.rim_speed()
+        os.kill(pid, signal.SIGKILL)
+        return rospy.get_time(), rim
+
+    # ---- scenarios ------------------------------------------------------------------------
+    def scenario_detector_killed(self):
+        """tag_detector killed mid-approach: the docking node stops the robot at the next
+        frame slot (within one camera period, plus the wheels' ramp); roslaunch respawns the
+        detector and the goal ends succeeded or with a failure code."""
+        at = {}
+        self.start_goal(lambda: at.update(zip(("t", "rim"), self.kill("/tag_detector"))))
+        stopped = self.rec.stopped_at(at["t"])
+        self.assertIsNotNone(stopped, "never stopped")
+        bound = CAMERA_PERIOD + at["rim"] / WHEEL_ACCEL + TRUTH_STEP + CLOCK_LAG
+        report("detector_killed: stopped %.3f s (sim) after the kill at %.2f m/s rim speed, "
+               "bound %.3f s" % (stopped - at["t"], at["rim"], bound))
+        self.assertGreater(at["rim"], STOP_SPEED, "not moving at the kill")
+        self.assertLessEqual(stopped - at["t"], bound, "stopped late")
+        self.assert_logged("/docking", "ar_pose_marker", "lost")
+        state, result = self.result()
+        self.assert_ended(state, result)
+        self.assert_stopped()
+        self.assert_alive(respawned=("/tag_detector",))
+
+    def scenario_docking_killed(self):
+        """The docking node killed mid-approach: the bridge's cmd_timeout stops the wheels
+        (the last answer, to a frame in flight at the kill, may act from the next frame slot,
+        one camera period after the kill)."""
+        at = {}
+        self.start_goal(lambda: at.update(zip(("t", "rim"), self.kill("/docking"))))
+        stopped = self.rec.stopped_at(at["t"])
+        self.assertIsNotNone(stopped, "never stopped")
+        bound = CMD_TIMEOUT + CAMERA_PERIOD + at["rim"] / WHEEL_ACCEL + TRUTH_STEP + CLOCK_LAG
+        report("docking_killed: stopped %.3f s (sim) after the kill at %.2f m/s rim speed, "
+               "bound %.3f s" % (stopped - at["t"], at["rim"], bound))
+        self.assertGreater(at["rim"], STOP_SPEED, "not moving at the kill")
+        self.assertLessEqual(stopped - at["t"], bound, "stopped late")
+        self.assert_logged("/pybullet_bridge", "cmd_timeout", "wheels stopped")
+        self.assert_stopped(answered=False)
+        self.assert_alive("/docking")
+
+    def scenario_camera_stall(self):
+        """No frame for STALL of sim time: the docking node commands a stop within
+        FRAME_OVERDUE and two camera periods, the robot stands through the rest of the stall
+        and the goal then goes on or fails with a code."""
+        self.start_goal(lambda: self.camera.stall_camera(STALL))
+        deadline = time.monotonic() + EVENT_WAIT
+        while self.camera.stall is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        start, end = self.camera.stall
+        self.assert_logged("/docking", "no camera frame", "stalled")
+        with self.rec.lock:
+            stops = [s for s, _, c in self.rec.cmds
+                     if s >= start and (c.linear.x, c.angular.z) == (0.0, 0.0)]
+        self.assertTrue(stops, "no stop commanded in the stall")
+        report("camera_stall: stall %.3f-%.3f s, stop commanded at %.3f s"
+               % (start, end, stops[0]))
+        self.assertLessEqual(stops[0] - start, FRAME_OVERDUE + 2 * CAMERA_PERIOD + CLOCK_LAG,
+                             "stop commanded late")
+        stopped = self.rec.stopped_at(start)
+        self.assertIsNotNone(stopped)
+        with self.rec.lock:
+            rim = max(r for t, _, _, r in self.rec.truth if t <= start)
+        self.assertLessEqual(stopped - start, FRAME_OVERDUE + 2 * CAMERA_PERIOD + TRUTH_STEP
+                             + CLOCK_LAG + rim / WHEEL_ACCEL, "stopped late")
+        state, result = self.result()
+        self.assertEqual(self.rec.moving_after(stopped, end), [], "moved in the stall")
+        self.assert_ended(state, result)
+        self.assert_stopped()
+        self.assert_alive()
+
+    def scenario_clock_jump(self):
+        """Sim time set back by JUMP mid-approach (the frames' stamps alike): the goal ends
+        with failed_to_detect_dock, the robot stopped; the nodes name the jump."""
+        def inject():
+            self.camera.shift(-JUMP)
+            self.clock.jump(-JUMP)
+        self.start_goal(inject)
+        state, result = self.result()
+        self.assertEqual(state, GoalStatus.ABORTED, result.error_msg)
+        self.assertEqual(result.error_code, DockResult.FAILED_TO_DETECT_DOCK, result.error_msg)
+        self.assertIn("time jumped back", result.error_msg)
+        self.assert_logged("/docking", "sim time jumped back")
+        self.assert_logged("/tag_detector", "time jumped back")
+        self.assert_stopped()
+        self.assert_alive()
+
+    def scenario_bad_image(self):
+        """Images of the wrong size and encoding mid-approach: named by the detector, dropped,
+        and the docking goes on to charge."""
+        self.start_goal(lambda: self.camera.spoil_images(BAD_FRAMES))
+        self.assert_logged("/tag_detector", "%dx%d" % BAD_SIZE, "dropped")
+        self.assert_logged("/tag_detector", BAD_ENCODING, "not supported")
+        state, result = self.result()
+        self.assertEqual(state, GoalStatus.SUCCEEDED, result.error_msg)
+        self.assertEqual(len(self.camera.spoiled), BAD_FRAMES)
+        self.assert_charged()
+        self.assert_stopped()
+        self.assert_alive()
+
+    def scenario_bad_camera_info(self):
+        """camera_info with zeros in K mid-approach: named by the detector, ignored (the last
+        good calibration kept: every frame still gives its markers), the docking charges."""
+        self.start_goal(lambda: self.camera.spoil_infos(BAD_INFOS))
+        self.assert_logged("/tag_detector", "camera_info", "ignored")
+        state, result = self.result()
+        self.assertEqual(state, GoalStatus.SUCCEEDED, result.error_msg)
+        spoiled = self.camera.spoiled_infos
+        self.assertEqual(len(spoiled), BAD_INFOS)
+        with self.rec.lock:
+            markers = set(self.rec.markers)
+        self.assertEqual([t for t in spoiled if t not in markers], [],
+                         "frames of a bad camera_info without markers")
+        self.assert_charged()
+        self.assert_stopped()
+        self.assert_alive()
+
+
+def report(text):
+    rospy.loginfo("test: %s", text)
+    sys.stdout.write(text + "\n")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("autocharge", "test_faults", FaultTest, sys.argv)
