@@ -206,7 +206,8 @@ class DockingRunner:
         self.cycled = None            # type: Optional[Task] the task of the last Command given
         self.last_cycle = None        # [s] time of the last cycle (None: none yet)
         self.cycle_stamp = None       # [s] stamp of the active task's last cycle (None: none)
-        self.last_frame = None        # [s] stamp of the last frame, or the task's start time
+        self.last_frame = None        # [s] stamp of the last frame
+        self.regular = False          # the last frame came within frame_overdue of the one before
         self.halted = False           # stopped between frames (halt()) since the last frame
         self.resting = IDLE           # state of the stops without a task
         self.skipped = 0              # [-] frames answered with a stop for want of an odom pose
@@ -217,8 +218,6 @@ class DockingRunner:
         is returned, else None."""
         cmd = self.cancel("replaced by a new %s goal" % task.kind)
         self.task, self.last_cycle, self.cycle_stamp = task, t, None
-        if t is not None:
-            self.last_frame = t
         return cmd
 
     def idle(self):
@@ -242,8 +241,10 @@ class DockingRunner:
 
     def overdue(self, t):
         """At time ``t`` [s]: the halt() stop when a task runs and no frame came for more than
-        frame_overdue [s] after the last one (or the task's start); None otherwise."""
-        if (self.frame_overdue is None or self.last_frame is None
+        frame_overdue [s] after the last one, which itself came within frame_overdue of the one
+        before (frames that were regular: a lockstep simulation's clock leaps at its start,
+        between its first two frames); None otherwise."""
+        if (self.frame_overdue is None or not self.regular
                 or t - self.last_frame <= self.frame_overdue):
             return None
         return self.halt("no camera frame for %.2f s" % (t - self.last_frame))
@@ -255,7 +256,7 @@ class DockingRunner:
     def jumped_back(self, why):
         """Time went back (``why`` says how): end the active task (TimeJumpedBack) and return
         the stop to publish at once; None when no task was active."""
-        self.last_frame = None
+        self.last_frame, self.regular = None, False
         return self._end(TimeJumpedBack("time jumped back: %s" % why), FAILED)
 
     def _end(self, error, resting):
@@ -279,6 +280,8 @@ class DockingRunner:
                                    % (t, self.cycle_stamp))
             self.last_frame = t
             return cmd
+        self.regular = (self.frame_overdue is not None and self.last_frame is not None
+                        and 0.0 <= t - self.last_frame <= self.frame_overdue)
         self.last_frame = t
         if self.task is None:
             return self.idle()

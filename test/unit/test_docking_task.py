@@ -341,12 +341,17 @@ def test_overdue_frames_stop_once_and_the_next_frame_resumes():
     runner = DockingRunner(frame_timeout=2.0, frame_overdue=0.25)
     task = tasks("thesis").dock("station")
     runner.start(task, 0.0)
-    assert runner.frame(0.1, frame(2.0, 0.0), ORIGIN).linear > 0.0
-    assert runner.overdue(0.35) is None                  # 0.25 s: not yet overdue
-    cmd = runner.overdue(0.4)                            # 0.3 s without a frame: a stop
+    assert runner.frame(0.0, frame(2.0, 0.0), ORIGIN).linear > 0.0
+    assert runner.overdue(0.3) is None                   # one frame: no rhythm to miss yet
+    # (a lockstep simulation's clock leaps between its first two frames)
+    assert runner.frame(1.0, frame(2.0, 0.0), ORIGIN).linear > 0.0
+    assert runner.overdue(1.3) is None                   # that leap was no rhythm either
+    runner.frame(1.1, frame(2.0, 0.0), ORIGIN)
+    assert runner.overdue(1.35) is None                  # 0.25 s: not yet overdue
+    cmd = runner.overdue(1.4)                            # 0.3 s without a frame: a stop
     assert (cmd.state, cmd.linear, cmd.angular) == (thesis.PHASE2, 0.0, 0.0)
-    assert runner.overdue(0.5) is None and task.outcome is None  # once; the task goes on
-    assert runner.frame(0.6, frame(2.0, 0.0), ORIGIN).linear > 0.0  # resumed
+    assert runner.overdue(1.5) is None and task.outcome is None  # once; the task goes on
+    assert runner.frame(1.6, frame(2.0, 0.0), ORIGIN).linear > 0.0  # resumed
     assert runner.halt("the detector died").linear == 0.0
     assert runner.halt("again") is None
     runner.cancel()

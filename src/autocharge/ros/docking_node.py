@@ -234,8 +234,10 @@ class DockingNode:
                     continue
                 self.source_lost = True
                 cmd = self.runner.halt("ar_pose_marker lost its publisher")
-                rospy.logwarn("docking: ar_pose_marker lost its last publisher (tag_detector "
-                              "died?)%s" % (": stopped until frames return" if cmd else ""))
+                # a fault during a goal; without one (a launch ending) only news
+                (rospy.logwarn if self.runner.task is not None else rospy.loginfo)(
+                    "docking: ar_pose_marker lost its last publisher (tag_detector died?)%s"
+                    % (": stopped until frames return" if cmd else ""))
                 self.stop_now(cmd)
 
     # ---- output ---------------------------------------------------------------------------
