@@ -51,7 +51,8 @@ CMD_TIMEOUT = 0.5        # [s] sim time: the bridge stops the wheels without cmd
 FRAME_OVERDUE = 0.25     # [s] sim time: the docking node stops without frames (docking.yaml)
 WHEEL_ACCEL = 1.0        # [m/s^2] the wheels' rim acceleration limit (sim.yaml)
 TRUTH_STEP = 0.05        # [s] sim time between ground-truth messages (update_rate 20 Hz)
-CLOCK_LAG = 0.05         # [s] sim time the test's clock may lag the bridge's (one /clock tick)
+CLOCK_LAG = 0.1          # [s] sim time the test's clock may lag the bridge's (two /clock ticks:
+#                          between two frames the bridge sends them within milliseconds)
 STALL = 2.0              # [s] sim time the camera stalls
 JUMP = 5.0               # [s] the clock set back by this
 BAD_FRAMES = 4           # frames spoilt: wrong size and wrong encoding, alternately
@@ -282,13 +283,19 @@ class FaultTest(unittest.TestCase):
         frame slot (within one camera period, plus the wheels' ramp); roslaunch respawns the
         detector and the goal ends succeeded or with a failure code."""
         at = {}
-        self.start_goal(lambda: at.update(zip(("t", "rim"), self.kill("/tag_detector"))))
+        self.start_goal(lambda: at.update(zip(("t", "rim", "wall"),
+                                              self.kill("/tag_detector") + (time.monotonic(),))))
         stopped = self.rec.stopped_at(at["t"])
         self.assertIsNotNone(stopped, "never stopped")
+        stops = [s for s, c in self.rec.commands_since(at["wall"])
+                 if (c.linear.x, c.angular.z) == (0.0, 0.0)]
+        self.assertTrue(stops, "no stop commanded")
         bound = CAMERA_PERIOD + at["rim"] / WHEEL_ACCEL + TRUTH_STEP + CLOCK_LAG
-        report("detector_killed: stopped %.3f s (sim) after the kill at %.2f m/s rim speed, "
-               "bound %.3f s" % (stopped - at["t"], at["rim"], bound))
+        report("detector_killed: stop commanded %.3f s, stopped %.3f s (sim) after the kill at "
+               "%.2f m/s rim speed, bound %.3f s" % (stops[0] - at["t"], stopped - at["t"],
+                                                     at["rim"], bound))
         self.assertGreater(at["rim"], STOP_SPEED, "not moving at the kill")
+        self.assertLessEqual(stops[0] - at["t"], CAMERA_PERIOD, "stop commanded late")
         self.assertLessEqual(stopped - at["t"], bound, "stopped late")
         self.assert_logged("/docking", "ar_pose_marker", "lost")
         state, result = self.result()
