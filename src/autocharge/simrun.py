@@ -32,7 +32,8 @@ class Teardown:
 
 # lines of a launch's output and logs that name why it broke, most specific first
 CAUSES = ("already in use", "Unable to start XML-RPC server", "could not contact master",
-          "has died", "Traceback", "ERROR")
+          "Exception:", "has died", "Traceback", "ERROR")
+_ANSI = re.compile(r"\x1b\[[0-9;]*m|\x1b\]2;[^\x07]*\x07")  # colours and terminal titles
 
 
 class RunEnd(NamedTuple):
@@ -63,12 +64,14 @@ def find_cause(paths, offset=0):
         try:
             with open(path, errors="replace") as f:
                 f.seek(offset if k == 0 else 0)
-                lines += [line.strip() for line in f]
+                lines += [_ANSI.sub("", line).strip() for line in f]
         except OSError:
             pass
     for pattern in CAUSES:
-        for line in lines:
+        for k, line in enumerate(lines):
             if pattern in line:
+                if line.endswith(":") and k + 1 < len(lines):  # the message goes on below
+                    line += " " + lines[k + 1]
                 return line[:300]
     return ""
 

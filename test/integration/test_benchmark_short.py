@@ -12,13 +12,12 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BENCHMARK = os.path.join(ROOT, "scripts", "benchmark")
 ATTEMPTS = 3
-# what does not depend on the wall clock: equal exactly, ...
-DETERMINISTIC = ("result", "time", "frames", "frames_missed", "start", "phase")
-# ... and the end pose to a micrometre: the pipeline's threads (tf, battery_state and camera
-# frames arrive on their own connections) leave differences of about 1e-10 m between runs
-CONTINUOUS = ("lateral_error", "heading_error", "distance_error", "path_length",
-              "min_clearance", "pad_along", "pad_across")
-REPEAT_TOL = 1e-6  # [m], [rad]
+# what does not depend on the wall clock: equal to the last digit, whatever the load and the
+# parallelism (the lockstep's start frame has one stamp, each frame one answer, and no state
+# newer than a frame reaches the pipeline before its answer)
+DETERMINISTIC = ("result", "time", "frames", "frames_missed", "start", "phase",
+                 "lateral_error", "heading_error", "distance_error", "path_length",
+                 "min_clearance", "pad_along", "pad_across")
 
 
 def benchmark(*args):
@@ -67,9 +66,12 @@ def test_each_attempt_has_its_result(runs):
     for i in range(ATTEMPTS):
         r = load(top / "single", "attempt_%03d.json" % i)
         assert r["attempt"] == i
-        for key in DETERMINISTIC + CONTINUOUS + ("wall_timeouts", "real_time_factor"):
+        for key in DETERMINISTIC + ("wall_timeouts", "real_time_factor", "retries"):
             assert key in r, key
         assert r["frames"] > 0
+        # a run that ended as designed: text logs, no ERROR line, every node out within 2 s
+        assert r["log_problems"] == [], r["log_problems"]
+        assert r["retries"] == 0, r["retry_causes"]
 
 
 def test_shards_are_disjoint_and_complete(runs):
@@ -84,15 +86,31 @@ def test_merged_shards_equal_one_run(runs):
     for i in range(ATTEMPTS):
         a, b = load(top / "single", "attempt_%03d.json" % i), load(top / "merged", "attempt_%03d.json" % i)
         assert {k: a[k] for k in DETERMINISTIC} == {k: b[k] for k in DETERMINISTIC}, i
-        for k in CONTINUOUS:
-            assert a[k] == pytest.approx(b[k], abs=REPEAT_TOL), (i, k)
     s, m = load(top / "single", "summary.json"), load(top / "merged", "summary.json")
     for key in ("attempts", "charged", "stopped", "success_rate", "success_ci95", "outcomes",
                 "time"):
         assert s[key] == m[key], key
     for key in ("lateral_error", "heading_error", "distance_error", "pad_offset", "path_length"):
-        assert s[key] == pytest.approx(m[key], abs=REPEAT_TOL), key
+        assert s[key] == m[key], key
     assert m["shards"] == 2
     # the last line (rounded figures) differs only in the wall-clock real-time factor
     strip = lambda text: text.strip().splitlines()[-1].rsplit(" real_time_factor", 1)[0]
     assert strip(single_out) == strip(merged_out)
+
+
+def test_a_launch_broken_in_start_up_is_tried_again_then_infrastructure(tmp_path):
+    """A docking config roslaunch cannot load breaks every try before the docking starts: the
+    attempt is tried --retries more times and then reported as infrastructure with its cause,
+    outside the success rate."""
+    poses = tmp_path / "poses.csv"
+    poses.write_text("x,y,yaw\n-2.5,0.0,0.0\n")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("smooth: [unclosed\n")
+    out = benchmark("--poses", poses, "--jobs", 1, "--retries", 1, "--docking-config", broken,
+                    "--out", tmp_path / "out")
+    s = load(tmp_path / "out", "summary.json")
+    assert (s["attempts"], s["infrastructure"], s["retries"]) == (0, 1, 1), s
+    r = load(tmp_path / "out", "attempt_000.json")
+    assert r["result"] == "infrastructure" and len(r["retry_causes"]) == 2, r
+    assert "broken.yaml" in r["cause"], r["cause"]  # roslaunch's own words
+    assert out.strip().splitlines()[-1].endswith("infrastructure 1")

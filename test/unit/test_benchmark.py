@@ -91,6 +91,24 @@ def test_summary_counts_charged_and_uses_the_errors_of_every_stopped_attempt():
                      "distance_mm_median", "real_time_factor"]
 
 
+def test_infrastructure_breaks_stay_outside_the_success_rate():
+    ok = dict(result="charged", docked=True, lateral_error=0.001, heading_error=0.0,
+              distance_error=0.0, pad_offset=0.001, path_length=2.0, time=25.0,
+              real_time_factor=5.0, retries=0)
+    results = [ok, dict(ok, retries=1, retry_causes=["could not contact master"]),
+               dict(result="tag_lost", docked=False, retries=0),
+               dict(result=bm.INFRASTRUCTURE, cause="Unable to start XML-RPC server", retries=2)]
+    s = bm.summarize(results)
+    # 3 judged attempts, 2 charged: 2/3, not 2/4
+    assert (s["attempts"], s["charged"], s["infrastructure"]) == (3, 2, 1)
+    assert s["success_rate"] == pytest.approx(2.0 / 3.0, abs=TOL)
+    assert s["outcomes"] == {"charged": 2, "tag_lost": 1}
+    assert s["infrastructure_causes"] == ["Unable to start XML-RPC server"]
+    assert (s["retries"], s["attempts_retried"]) == (3, 2)  # 1 + 2 tries again, in 2 attempts
+    assert bm.summary_line(s).endswith(" infrastructure 1")
+    assert "infrastructure" not in bm.summary_line(bm.summarize(results[:3]))
+
+
 def test_poses_file(tmp_path):
     f = tmp_path / "poses.csv"
     f.write_text("x,y,yaw\n-2.0,0.5,-0.1\n-1.5,-0.2,0.0\n")
