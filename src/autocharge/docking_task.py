@@ -213,7 +213,6 @@ class DockingRunner:
         self.halted = False           # stopped between frames (halt()) since the last frame
         self.resting = IDLE           # state of the stops without a task
         self.skipped = 0              # [-] frames answered with a stop for want of an odom pose
-        self.last_frame = None        # [s] stamp of the last frame answered
         self.repeats = 0              # [-] frames that came again (not answered twice)
 
     def start(self, task, t=None):
@@ -281,7 +280,6 @@ class DockingRunner:
         if t == self.last_frame:
             self.repeats += 1
             return None
-        self.last_frame = t
         self.cycled = None
         self.halted = False
         if self.jumps_back(t):

@@ -377,8 +377,9 @@ def test_time_going_back_ends_the_task_stopped():
     runner = DockingRunner(ended=ended)
     task = tasks("thesis").dock("station")
     runner.start(task, 5.0)
-    runner.frame(5.1, frame(2.0, 0.0), ORIGIN)
-    assert runner.frame(5.1, frame(2.0, 0.0), ORIGIN).linear > 0.0  # the same stamp again: fine
+    assert runner.frame(5.1, frame(2.0, 0.0), ORIGIN).linear > 0.0
+    assert runner.frame(5.1, frame(2.0, 0.0), ORIGIN) is None  # the same stamp again: answered
+    assert task.outcome is None                                # once, and no jump back
     assert runner.jumps_back(5.0) and not runner.jumps_back(5.2)
     cmd = runner.frame(1.0, frame(2.0, 0.0), ORIGIN)     # a bag restarted
     assert (cmd.state, cmd.linear, cmd.angular) == (sd.FAILED, 0.0, 0.0)
