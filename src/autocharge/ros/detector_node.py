@@ -117,11 +117,16 @@ class DetectorNode:
         self.period = 1.0 / self.cfg.max_frequency  # [s]
         self.camera = None         # (K, D, width, height) of the latest camera_info
         self.last_stamp = None     # [s] stamp of the last processed frame
+        self.last_out = None       # its AlvarMarkers, answered again to a repeat of the frame
         self.seen_ids = set()
         self.timeouts = WallTimeouts()
         self.cov_pubs = {}         # id -> publisher of ar_marker_<id>/pose
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(10.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer, tcp_nodelay=True)
+        # tf only when a transform can be needed: each /tf message would cost this node time on
+        # a lockstep simulation's path (and unregistering a listener later makes rospy log an
+        # ERROR when its connection still reads)
+        self.tf_listener = (tf2_ros.TransformListener(self.tf_buffer, tcp_nodelay=True)
+                            if self.cfg.odom_frame or self.cfg.output_frame else None)
         self.tf_pub = tf2_ros.TransformBroadcaster()
         # written in this thread: the docking node (and a lockstep simulation) waits for it
         self.pub = sync_publisher("ar_pose_marker", AlvarMarkers)
@@ -156,9 +161,13 @@ class DetectorNode:
     def on_image(self, msg):
         t = msg.header.stamp.to_sec()
         # 5 % slack so a camera at exactly max_frequency is not halved by stamp jitter;
-        # a stamp going backwards (sim or bag restart) is processed, and so is a frame sent
-        # again with the same stamp (the simulation's lockstep start re-sends its first frame)
+        # a stamp going backwards (sim or bag restart) is processed
         if self.last_stamp is not None and 0.0 < t - self.last_stamp < 0.95 * self.period:
+            return
+        if t == self.last_stamp and self.last_out is not None:
+            # a frame sent again with the same stamp (a lockstep simulation's start frame):
+            # the same answer again, not a second detection (nor tf data repeated at one stamp)
+            self.pub.publish(self.last_out)
             return
         if self.last_stamp is not None and t < self.last_stamp:
             rospy.logwarn_throttle(5.0, "tag_detector: image stamped t=%.3f s after one at "
@@ -190,10 +199,6 @@ class DetectorNode:
             rospy.loginfo("tag_detector: processing %dx%d %s images in frame %s, poses in %s",
                           msg.width, msg.height, msg.encoding, frame,
                           self.cfg.output_frame or frame)
-            if not self.cfg.odom_frame and (self.cfg.output_frame or frame) == frame:
-                # no transform is ever needed: stop listening to tf (each /tf message cost
-                # this node time on the simulation's lockstep path)
-                self.tf_listener.unregister()
         self.last_stamp = t
         self.publish(msg.header.stamp, frame, detections)
 
@@ -228,6 +233,7 @@ class DetectorNode:
         # ar_pose_marker first: the docking node waits for it (a lockstep simulation waits for
         # the docking node); the covariance, tf and rviz topics are for other readers
         self.pub.publish(out)
+        self.last_out = out
         transforms = []
         for det, marker in zip(used, out.markers):
             self.publish_covariance(det, marker.pose, t_out_cam[:3, :3])
