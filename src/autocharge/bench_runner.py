@@ -16,13 +16,14 @@ import math
 import os
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
 from autocharge import benchmark as bm
 from autocharge.docks import load_docks, station_outline
 from autocharge.robot_model import package_file
-from autocharge.simrun import launch_retrying, log_problems
+from autocharge.simrun import launch_retrying, log_problems, stop_all, stop_on_sigterm
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -48,6 +49,9 @@ def file_id(path):
         return "%s sha1:%s" % (os.path.basename(path), hashlib.sha1(f.read()).hexdigest()[:12])
 
 
+STOPPING = threading.Event()  # the run is being stopped: attempts still running are not kept
+
+
 def run_attempt(i, pose, a, out, teardown):
     """One docking in its own roslaunch (own master port); returns the result dict. The launch,
     still stopping its nodes, is appended to ``teardown`` (simrun) for the caller to wait for."""
@@ -67,7 +71,9 @@ def run_attempt(i, pose, a, out, teardown):
     end, causes = launch_retrying(pose.x, pose.y, pose.yaw, result_file,
                                   os.path.join(out, "log", "%03d" % i), args,
                                   timeout=a.time_limit * 20 + 120, retries=a.retries,
-                                  teardown=teardown)
+                                  teardown=teardown, stopping=STOPPING)
+    if STOPPING.is_set():
+        return {"result": "stopped", "attempt": i}
     docked_at_all = end.status == "result" or end.started  # the last try reached the docking
     if end.status == "result":
         with open(result_file) as f:
@@ -239,11 +245,22 @@ def main(argv=None):
         indices = bm.shard_indices(len(poses), bm.parse_shard(a.shard))
     results, t0 = [], time.monotonic()
     teardown = []  # launches still stopping their nodes after their result
+    stop_on_sigterm()
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
         futures = [pool.submit(run_attempt, i, poses[i], a, out, teardown) for i in indices]
-        for f in as_completed(futures):
-            results.append(f.result())
-            progress(results, len(indices), t0)
+        try:
+            for f in as_completed(futures):
+                results.append(f.result())
+                progress(results, len(indices), t0)
+        except BaseException as e:  # Ctrl-C, SIGTERM or a failure: none starts, none runs on
+            STOPPING.set()
+            for f in futures:
+                f.cancel()
+            stop_all()
+            sys.stderr.write("\nbenchmark: stopped, %d attempts done\n" % len(results))
+            if isinstance(e, KeyboardInterrupt):
+                return 130  # as a shell reports a program ended by Ctrl-C
+            raise
     for launch in teardown:
         launch.wait()
     sys.stderr.write("\n")

@@ -8,6 +8,7 @@ import os
 import re
 import signal
 import subprocess
+import threading
 import time
 from typing import NamedTuple
 
@@ -16,6 +17,10 @@ from autocharge.robot_model import package_file
 
 POLL = 0.2  # [s] wall clock between two looks at the run
 STOP_GRACE = 30.0  # [s] wall clock roslaunch gets to stop its nodes before it is killed
+
+
+_LIVE = set()  # the launches of this process that have not ended yet (stop_all)
+_LIVE_LOCK = threading.Lock()
 
 
 class Teardown:
@@ -27,7 +32,31 @@ class Teardown:
 
     def wait(self):
         self.proc.wait()
+        _ended(self.proc)
         self.port.release()
+
+
+def _ended(proc):
+    with _LIVE_LOCK:
+        _LIVE.discard(proc)
+
+
+def stop_all():
+    """Stop every launch of this process still running (see stop()): on Ctrl-C or SIGTERM of
+    a caller that runs several, so that no simulation outlives it."""
+    with _LIVE_LOCK:
+        live = list(_LIVE)
+    for proc in live:
+        stop(proc)
+        _ended(proc)
+
+
+def stop_on_sigterm():
+    """Make SIGTERM end the calling program as Ctrl-C does (KeyboardInterrupt in the main
+    thread), so its launches are stopped on the way out rather than left running."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt("SIGTERM")
+    signal.signal(signal.SIGTERM, handler)
 
 
 # lines of a launch's output and logs that name why it broke, most specific first
@@ -127,6 +156,8 @@ def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None
     output = (stdout.name, stdout.tell())
     try:
         proc = subprocess.Popen(cmd, env=env, stdout=stdout, stderr=subprocess.STDOUT)
+        with _LIVE_LOCK:
+            _LIVE.add(proc)
     finally:
         if own is not None:
             own.close()  # the child has its own copy
@@ -135,6 +166,7 @@ def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None
         return _watch(proc, port, result_file, started_file, log_dir, output, deadline, teardown)
     except BaseException:  # Ctrl-C or an error of the caller: the nodes must not outlive it
         stop(proc)
+        _ended(proc)
         port.release()
         raise
 
@@ -143,6 +175,7 @@ def _watch(proc, port, result_file, started_file, log_dir, output, deadline, tea
     while True:
         try:
             proc.wait(timeout=POLL)
+            _ended(proc)
             port.release()
             return _end("result" if _result_written(result_file) else "ended", started_file,
                         log_dir, output)
@@ -153,22 +186,24 @@ def _watch(proc, port, result_file, started_file, log_dir, output, deadline, tea
             return _end("result", started_file, log_dir, output)
         if deadline is not None and time.monotonic() > deadline:
             stop(proc)
+            _ended(proc)
             port.release()
             return _end("timeout", started_file, log_dir, output)
 
 
 def launch_retrying(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None,
-                    retries=2, stdout=None, teardown=None):
+                    retries=2, stdout=None, teardown=None, stopping=None):
     """launch_docking, tried again (at most ``retries`` more times) while the launch breaks
     before the docking started: a master or a node that failed to come up is the machine's
     fault, not the docking's. Each try logs into ``log_dir``/try<N>. Returns (the last RunEnd,
-    the causes of the tries that broke, in order)."""
+    the causes of the tries that broke, in order). ``stopping``: a threading.Event; once set,
+    no try starts again."""
     causes = []
     for n in range(retries + 1):
         end = launch_docking(x, y, yaw, result_file, os.path.join(log_dir, "try%d" % n),
                              launch_args, timeout, stdout, teardown)
-        if end.status == "result" or end.started:
-            break
+        if end.status == "result" or end.started or (stopping is not None and stopping.is_set()):
+            break  # (a launch stopped by the caller is not tried again)
         causes.append(end.cause or "the launch %s before the docking started"
                       % ("timed out" if end.status == "timeout" else "ended"))
     return end, causes

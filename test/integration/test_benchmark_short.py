@@ -2,16 +2,21 @@
 produces a valid summary and per-attempt results, and the same poses run as two shards and
 merged give the same figures as one run (lockstep makes every attempt repeatable). The docking
 quality itself is asserted by the rostests; here the benchmark's plumbing is."""
+import glob
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BENCHMARK = os.path.join(ROOT, "scripts", "benchmark")
 ATTEMPTS = 3
+STOP_START_WAIT = 300.0  # [s] wall clock for the stopped benchmark's first launch to come up
+STOP_WAIT = 60.0         # [s] wall clock for it to end after SIGTERM, its launches stopped
 # what does not depend on the wall clock: equal to the last digit, whatever the load and the
 # parallelism (the lockstep's start frame has one stamp, each frame one answer, and no state
 # newer than a frame reaches the pipeline before its answer)
@@ -114,3 +119,40 @@ def test_a_launch_broken_in_start_up_is_tried_again_then_infrastructure(tmp_path
     assert r["result"] == "infrastructure" and len(r["retry_causes"]) == 2, r
     assert "broken.yaml" in r["cause"], r["cause"]  # roslaunch's own words
     assert out.strip().splitlines()[-1].endswith("infrastructure 1")
+
+
+def test_a_stopped_benchmark_leaves_no_simulation_running(tmp_path):
+    """SIGTERM (or Ctrl-C) ends the benchmark, its running launches stopped and no new one
+    started: no master or node of it outlives it."""
+    poses = tmp_path / "poses.csv"
+    poses.write_text("x,y,yaw\n-2.5,0.0,0.0\n-1.6,-0.3,0.1\n-2.0,0.2,0.0\n-1.2,0.25,-0.1\n")
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, BENCHMARK, "--poses", str(poses), "--jobs", "2",
+                             "--out", str(out)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + STOP_START_WAIT
+    started = lambda: glob.glob(str(out / "log" / "*" / "try0" / "started"))  # noqa: E731
+    while not started() and time.monotonic() < deadline:  # stopped mid-docking
+        time.sleep(0.2)
+    assert started() and running(out, proc.pid), "no docking started"
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(STOP_WAIT) == 130
+    assert not running(out, proc.pid), running(out, proc.pid)
+    assert not [f for f in os.listdir(str(out)) if f.startswith("attempt_")]  # none kept
+
+
+def running(out, benchmark):
+    """Command lines of the processes but ``benchmark`` (a pid) that run with the folder
+    ``out`` in them."""
+    found = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        if int(pid) == benchmark:
+            continue
+        try:
+            with open("/proc/%s/cmdline" % pid, "rb") as f:
+                cmd = f.read().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if str(out) in cmd:
+            found.append(cmd[:200])
+    return found
