@@ -34,7 +34,7 @@ from autocharge.config import ConfigError, check
 from autocharge.detection import DetectionInputError, DetectorConfig, TagDetector
 from autocharge.msg import AlvarMarker, AlvarMarkers
 from autocharge.ros import params
-from autocharge.ros.publishers import Publisher, sync_publisher
+from autocharge.ros.publishers import Publisher, TransformBroadcaster, sync_publisher
 from autocharge.ros.wall_timeouts import WallTimeouts, lookup_transform
 from autocharge.ros.conversions import image_to_numpy, matrix_to_pose, matrix_to_transform, \
     transform_to_matrix
@@ -127,7 +127,7 @@ class DetectorNode:
         # ERROR when its connection still reads)
         self.tf_listener = (tf2_ros.TransformListener(self.tf_buffer, tcp_nodelay=True)
                             if self.cfg.odom_frame or self.cfg.output_frame else None)
-        self.tf_pub = tf2_ros.TransformBroadcaster()
+        self.tf_pub = TransformBroadcaster()
         # written in this thread: the docking node (and a lockstep simulation) waits for it
         self.pub = sync_publisher("ar_pose_marker", AlvarMarkers)
         self.viz_pub = Publisher("visualization_marker", Marker, queue_size=5)

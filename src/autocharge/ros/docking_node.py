@@ -226,11 +226,13 @@ class DockingNode:
         """Wall clock, every POLL: ar_pose_marker losing its last publisher (the detector died)
         stops the robot at once; a lockstep simulation's clock stands meanwhile, waiting for the
         answer to a frame that will not come, so a sim-time check would come a frame late."""
-        while not rospy.is_shutdown():
+        while not rospy.core.is_shutdown_requested():
             time.sleep(POLL)
             connected = self.frame_sub.get_num_connections() > 0
             if connected == self.source_connected:
                 continue
+            if rospy.core.is_shutdown_requested():
+                return  # gone because everything ends: no news (and /rosout is closed)
             self.source_connected = connected
             with self.lock:
                 if connected:

@@ -9,7 +9,6 @@ Publishes ``odom`` (nav_msgs/Odometry), tf ``odom_frame -> base_frame`` (optiona
 import dataclasses
 
 import rospy
-import tf2_ros
 from geometry_msgs.msg import TransformStamped, Vector3, Vector3Stamped
 from nav_msgs.msg import Odometry as OdometryMsg
 
@@ -19,7 +18,7 @@ from autocharge.odometry import (SPEED_FIRST, SPEED_GAP, SPEED_OK, Odometry, Odo
                                  OdometryInputError)
 from autocharge.ros import params
 from autocharge.ros.conversions import matrix_to_pose, matrix_to_transform
-from autocharge.ros.publishers import Publisher
+from autocharge.ros.publishers import Publisher, TransformBroadcaster
 
 # Variance reported for what wheel odometry does not measure (z, roll, pitch, lateral speed)
 # and for a twist it could not compute (first message, gap): "unknown" to a fusing filter.
@@ -66,7 +65,7 @@ class OdometryNode:
         self.odometry = Odometry(self.config)
         self.odom_pub = Publisher("odom", OdometryMsg, queue_size=10)
         self.speed_pub = Publisher("wheel_speeds", Vector3Stamped, queue_size=10)
-        self.tf_broadcaster = tf2_ros.TransformBroadcaster() if self.config.publish_tf else None
+        self.tf_broadcaster = TransformBroadcaster() if self.config.publish_tf else None
         self.sub = rospy.Subscriber("wheel_encoder", Vector3, self.on_ticks, queue_size=20)
         rospy.loginfo("odometry: %s -> %s, waiting for wheel_encoder", self.config.odom_frame,
                       self.config.base_frame)

@@ -3,6 +3,7 @@ synchronous kind for the lockstep simulation's critical path."""
 import warnings
 
 import rospy
+from tf2_msgs.msg import TFMessage
 
 
 class Publisher(rospy.Publisher):
@@ -28,3 +29,15 @@ def sync_publisher(topic, msg_class, **kwargs):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # rospy warns when queue_size is left out
         return Publisher(topic, msg_class, **kwargs)
+
+
+class TransformBroadcaster:
+    """tf2_ros.TransformBroadcaster on a Publisher: ``sendTransform(t)`` with one
+    TransformStamped or a list publishes them on /tf, and after shutdown has begun drops them
+    as Publisher does."""
+
+    def __init__(self):
+        self.pub = Publisher("/tf", TFMessage, queue_size=100)
+
+    def sendTransform(self, transform):  # noqa: N802 (tf2_ros's name)
+        self.pub.publish(TFMessage(transform if isinstance(transform, list) else [transform]))
