@@ -104,10 +104,12 @@ class ClockRelay:
     def __init__(self):
         self.offset = 0.0
         self.jumped_at = None  # [s] bridge time of the first clock set back
+        self.latest = None     # [s] bridge time of the latest clock
         self.pub = rospy.Publisher("/clock", Clock, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("/clock_bridge", Clock, self.on_clock, queue_size=10, tcp_nodelay=True)
 
     def on_clock(self, msg):
+        self.latest = msg.clock.to_sec()
         offset = self.offset
         if offset and self.jumped_at is None:
             self.jumped_at = msg.clock.to_sec()
@@ -115,3 +117,7 @@ class ClockRelay:
 
     def jump(self, offset):
         self.offset = offset
+
+    def bridge_time(self):
+        """[s] the bridge's latest sim time (the relay's input, without the offset)."""
+        return self.latest

@@ -10,8 +10,9 @@ approach is under way (fault_injection.py's relays, or a SIGKILL), and asserts
     stays registered: its ping fails),
 (c) the log names the fault: a WARN (or worse) on /rosout from the node that saw it.
 
-Every bound is in sim time (the bridge's lockstep clock); the wall clock only limits how long
-the test waits.
+Every bound and every wait is in sim time (the bridge's lockstep clock; test/rostest/budget.py):
+the scenario's whole sim time is within its ``sim_budget``, and the wall clock is only the
+backstop derived from it (and the start-up's STARTUP).
 """
 import math
 import os
@@ -37,11 +38,11 @@ from autocharge.geometry import yaw_from_quaternion
 from autocharge.msg import AlvarMarkers, DockAction, DockGoal, DockResult
 from autocharge.robot_model import package_robot
 
+from budget import STARTUP, sim_budget, wait_sim
 from fault_injection import BAD_ENCODING, BAD_SIZE, CameraRelay, ClockRelay
 
-WAIT = 240.0             # [s] wall clock for a goal's result (a stall costs 1 s wall a frame)
-SERVER_WAIT = 60.0       # [s] wall clock for the action server to come up
-EVENT_WAIT = 60.0        # [s] wall clock for an awaited event (a stop, a log line)
+SERVER_WAIT = STARTUP    # [s] wall clock for the action server and ground truth to come up
+EVENT_SIM = 10.0         # [s] sim time for an awaited event (a stop, a log line)
 STOP_SPEED = 0.005       # [m/s] true speed of a stopped robot (the charger's own threshold)
 STOP_TURN_RATE = 0.02    # [rad/s] true turn rate of a stopped robot
 SETTLE = 1.0             # [s] sim time after the end before the robot is judged stopped
@@ -53,6 +54,7 @@ WHEEL_ACCEL = 1.0        # [m/s^2] the wheels' rim acceleration limit (sim.yaml)
 TRUTH_STEP = 0.05        # [s] sim time between ground-truth messages (update_rate 20 Hz)
 CLOCK_LAG = 0.1          # [s] sim time the test's clock may lag the bridge's (two /clock ticks:
 #                          between two frames the bridge sends them within milliseconds)
+TIME_EPS = 1e-6          # [s] rounding of a difference of two sim times (7.9 - 7.8 > 0.1)
 STALL = 2.0              # [s] sim time the camera stalls
 JUMP = 5.0               # [s] the clock set back by this
 BAD_FRAMES = 4           # frames spoilt: wrong size and wrong encoding, alternately
@@ -74,7 +76,7 @@ class Recorder:
         self.lock = threading.Lock()
         self.odom, self.joints = None, None
         self.truth = []    # (stamp [s], v [m/s], |w| [rad/s], max rim speed [m/s])
-        self.cmds = []     # (sim time, wall time, Twist)
+        self.cmds = []     # (sim time of arrival [s], Twist), in the order of arrival
         self.logs = []     # rosgraph_msgs/Log
         self.markers = []  # stamps [s] of ar_pose_marker
         rospy.Subscriber("ground_truth/odom", Odometry, self.on_odom, queue_size=10)
@@ -96,7 +98,7 @@ class Recorder:
 
     def on_cmd(self, msg):
         with self.lock:
-            self.cmds.append((rospy.get_time(), time.monotonic(), msg))
+            self.cmds.append((rospy.get_time(), msg))
 
     def on_log(self, msg):
         with self.lock:
@@ -125,15 +127,16 @@ class Recorder:
 
     def stopped_at(self, after):
         """Stamp [s] of the first ground truth after sim time ``after`` with the robot
-        stopped (speed, turn rate and rims), waiting for it; None if it never came."""
-        deadline = time.monotonic() + EVENT_WAIT
-        while time.monotonic() < deadline:
+        stopped (speed, turn rate and rims), waiting for it EVENT_SIM of sim time; None if it
+        never came."""
+        def first():
             with self.lock:
                 for t, v, w, rim in self.truth:
                     if t >= after and v < STOP_SPEED and w < STOP_TURN_RATE and rim < STOP_SPEED:
                         return t
-            time.sleep(0.02)
-        return None
+            return None
+        wait_sim(lambda: first() is not None, EVENT_SIM)
+        return first()
 
     def moving_after(self, start, end):
         """Ground truth samples in [start, end] [s] with the robot moving."""
@@ -141,27 +144,31 @@ class Recorder:
             return [(t, v, w) for t, v, w, _ in self.truth
                     if start <= t <= end and (v >= STOP_SPEED or w >= STOP_TURN_RATE)]
 
-    def warning(self, node, *words, wait=EVENT_WAIT):
-        """The first WARN or worse of ``node`` naming all ``words``, waiting for it."""
-        deadline = time.monotonic() + wait
-        while True:
+    def warning(self, node, *words, wait=EVENT_SIM):
+        """The first WARN or worse of ``node`` naming all ``words``, waiting for it ``wait``
+        [s] of sim time; None if it never came."""
+        def first():
             with self.lock:
                 for m in self.logs:
                     if m.name == node and m.level >= Log.WARN and all(w in m.msg for w in words):
                         return m
-            if time.monotonic() >= deadline:
-                return None
-            time.sleep(0.05)
+            return None
+        wait_sim(lambda: first() is not None, wait)
+        return first()
 
-    def commands_since(self, wall):
+    def mark(self):
+        """A mark of now in the cmd_vel record, for commands_since."""
         with self.lock:
-            return [(s, c) for s, w, c in self.cmds if w >= wall]
+            return len(self.cmds)
+
+    def commands_since(self, mark):
+        """(sim time of arrival [s], Twist) of the cmd_vel that arrived after ``mark``."""
+        with self.lock:
+            return self.cmds[mark:]
 
 
 def sleep_sim(seconds):
-    end = rospy.get_time() + seconds
-    while rospy.get_time() < end and not rospy.is_shutdown():
-        time.sleep(0.01)
+    wait_sim(lambda: False, seconds)
 
 
 def node_pid(name):
@@ -183,7 +190,7 @@ class FaultTest(unittest.TestCase):
         self.rec = Recorder()
         self.dock = actionlib.SimpleActionClient("dock_robot", DockAction)
         self.assertTrue(self.dock.wait_for_server(rospy.Duration(SERVER_WAIT)), "no action server")
-        deadline = time.monotonic() + SERVER_WAIT
+        deadline = time.monotonic() + SERVER_WAIT  # start-up: wall clock (sim time may stand)
         while self.rec.odom is None and time.monotonic() < deadline:
             time.sleep(0.05)
         self.assertIsNotNone(self.rec.odom, "no ground truth")
@@ -191,7 +198,19 @@ class FaultTest(unittest.TestCase):
         self.assertTrue(all(self.pids.values()), self.pids)
 
     def test_scenario(self):
+        self.t0 = self.sim_time()
         getattr(self, "scenario_" + self.scenario)()
+        used = self.sim_time() - self.t0
+        report("%s: %.1f s of sim time, budget %.0f s" % (self.scenario, used, sim_budget()))
+        self.assertLessEqual(used, sim_budget(), "the scenario took %.1f s of sim time" % used)
+
+    def sim_time(self):
+        """[s] the bridge's sim time (the clock the nodes see, before any jump set it back)."""
+        return self.clock.bridge_time() if self.clock else rospy.get_time()
+
+    def left(self):
+        """[s] sim time left of the scenario's budget (the bound of its long waits)."""
+        return max(0.0, sim_budget() - (self.sim_time() - self.t0))
 
     # ---- helpers --------------------------------------------------------------------------
     def start_goal(self, inject):
@@ -207,11 +226,14 @@ class FaultTest(unittest.TestCase):
                 done.set()
 
         self.dock.send_goal(DockGoal("station", 0.0), feedback_cb=on_feedback)
-        self.assertTrue(done.wait(WAIT), "the approach never came within %.1f m" % TRIGGER_DISTANCE)
+        self.assertTrue(wait_sim(done.is_set, self.left()),
+                        "the approach never came within %.1f m" % TRIGGER_DISTANCE)
         return done
 
     def result(self):
-        self.assertTrue(self.dock.wait_for_result(rospy.Duration(WAIT)), "no result in time")
+        left = self.left()
+        self.assertTrue(left > 0.0 and self.dock.wait_for_result(rospy.Duration.from_sec(left)),
+                        "no result within the sim budget")
         state, result = self.dock.get_state(), self.dock.get_result()
         report("%s result: state %d, error_code %d: %s" % (self.scenario, state,
                                                              result.error_code, result.error_msg))
@@ -236,9 +258,9 @@ class FaultTest(unittest.TestCase):
     def assert_stopped(self, answered=True):
         """Every cmd_vel from now on zero (and some, when the pipeline still answers), the robot
         and its wheels still SETTLE later."""
-        wall = time.monotonic()
+        mark = self.rec.mark()
         sleep_sim(SETTLE)
-        cmds = self.rec.commands_since(wall)
+        cmds = self.rec.commands_since(mark)
         if answered:
             self.assertTrue(cmds, "no cmd_vel answered the frames after the end")
         for _, c in cmds:
@@ -269,13 +291,14 @@ class FaultTest(unittest.TestCase):
         report("%s logged by %s: %s" % (self.scenario, node, m.msg))
 
     def kill(self, node):
-        """SIGKILL (no shutdown hook, no last zero); (sim time, rim speed [m/s]) at the kill."""
+        """SIGKILL (no shutdown hook, no last zero); (sim time, rim speed [m/s], cmd_vel mark)
+        at the kill."""
         pid = node_pid(node)
         self.assertIsNotNone(pid)
         with self.rec.lock:
             rim = self.rec.rim_speed()
         os.kill(pid, signal.SIGKILL)
-        return rospy.get_time(), rim
+        return rospy.get_time(), rim, self.rec.mark()
 
     # ---- scenarios ------------------------------------------------------------------------
     def scenario_detector_killed(self):
@@ -283,11 +306,10 @@ class FaultTest(unittest.TestCase):
         frame slot (within one camera period, plus the wheels' ramp); roslaunch respawns the
         detector and the goal ends succeeded or with a failure code."""
         at = {}
-        self.start_goal(lambda: at.update(zip(("t", "rim", "wall"),
-                                              self.kill("/tag_detector") + (time.monotonic(),))))
+        self.start_goal(lambda: at.update(zip(("t", "rim", "mark"), self.kill("/tag_detector"))))
         stopped = self.rec.stopped_at(at["t"])
         self.assertIsNotNone(stopped, "never stopped")
-        stops = [s for s, c in self.rec.commands_since(at["wall"])
+        stops = [s for s, c in self.rec.commands_since(at["mark"])
                  if (c.linear.x, c.angular.z) == (0.0, 0.0)]
         self.assertTrue(stops, "no stop commanded")
         bound = CAMERA_PERIOD + at["rim"] / WHEEL_ACCEL + TRUTH_STEP + CLOCK_LAG
@@ -295,7 +317,7 @@ class FaultTest(unittest.TestCase):
                "%.2f m/s rim speed, bound %.3f s" % (stops[0] - at["t"], stopped - at["t"],
                                                      at["rim"], bound))
         self.assertGreater(at["rim"], STOP_SPEED, "not moving at the kill")
-        self.assertLessEqual(stops[0] - at["t"], CAMERA_PERIOD, "stop commanded late")
+        self.assertLessEqual(stops[0] - at["t"], CAMERA_PERIOD + TIME_EPS, "stop commanded late")
         self.assertLessEqual(stopped - at["t"], bound, "stopped late")
         self.assert_logged("/docking", "ar_pose_marker", "lost")
         state, result = self.result()
@@ -308,7 +330,7 @@ class FaultTest(unittest.TestCase):
         (the last answer, to a frame in flight at the kill, may act from the next frame slot,
         one camera period after the kill)."""
         at = {}
-        self.start_goal(lambda: at.update(zip(("t", "rim"), self.kill("/docking"))))
+        self.start_goal(lambda: at.update(zip(("t", "rim", "mark"), self.kill("/docking"))))
         stopped = self.rec.stopped_at(at["t"])
         self.assertIsNotNone(stopped, "never stopped")
         bound = CMD_TIMEOUT + CAMERA_PERIOD + at["rim"] / WHEEL_ACCEL + TRUTH_STEP + CLOCK_LAG
@@ -325,13 +347,11 @@ class FaultTest(unittest.TestCase):
         FRAME_OVERDUE and two camera periods, the robot stands through the rest of the stall
         and the goal then goes on or fails with a code."""
         self.start_goal(lambda: self.camera.stall_camera(STALL))
-        deadline = time.monotonic() + EVENT_WAIT
-        while self.camera.stall is None and time.monotonic() < deadline:
-            time.sleep(0.01)
+        self.assertTrue(wait_sim(lambda: self.camera.stall is not None, EVENT_SIM), "no stall")
         start, end = self.camera.stall
         self.assert_logged("/docking", "no camera frame", "stalled")
         with self.rec.lock:
-            stops = [s for s, _, c in self.rec.cmds
+            stops = [s for s, c in self.rec.cmds
                      if s >= start and (c.linear.x, c.angular.z) == (0.0, 0.0)]
         self.assertTrue(stops, "no stop commanded in the stall")
         report("camera_stall: stall %.3f-%.3f s, stop commanded at %.3f s"
