@@ -16,6 +16,9 @@ add_action_files(FILES
   Dock.action
   Undock.action
 )
+add_service_files(FILES
+  Teleport.srv
+)
 generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs std_msgs)
 
 catkin_package(CATKIN_DEPENDS actionlib_msgs geometry_msgs message_runtime std_msgs)
@@ -37,10 +40,11 @@ catkin_install_python(PROGRAMS
   scripts/render_benchmark
   scripts/run_demo
   scripts/serial_bridge
+  scripts/soak
   scripts/tag_detector
   scripts/teleop_keyboard
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY action config launch msg rviz urdf
+install(DIRECTORY action config launch msg rviz srv urdf
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # the firmware's sources and Makefiles, to build and flash from the install space (make -C)
 install(DIRECTORY firmware

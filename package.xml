@@ -27,6 +27,7 @@
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>actionlib</exec_depend>
+  <exec_depend>std_srvs</exec_depend>    <!-- pybullet_bridge's ~reset (Trigger) -->
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rosbag</exec_depend>
@@ -59,7 +60,6 @@
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>liburdfdom-tools</test_depend>
   <test_depend>rosservice</test_depend>
-  <test_depend>std_srvs</test_depend>
   <!-- the replay test: rviz on a virtual display, screenshots through Xlib -->
   <test_depend>xvfb</test_depend>
   <test_depend>python3-xlib</test_depend>

@@ -31,7 +31,17 @@ from the real firmware under simavr, in lockstep; its serial line is a pty under
 firmware's ticks (``~odometry_source: external``: no odom here), the firmware's battery
 voltage gives battery_state (battery_monitor), and /clock also goes out before every byte the
 firmware sends (the host stamps the firmware's messages with it).
+
+Services (Gazebo's reset_world and set_model_state, for soaks and tests that run many dockings
+in one launch): ``~reset`` (std_srvs/Trigger) puts the robot back in its start state (the start
+pose, at rest, wheel angles and encoder odometry zero, the battery at ``~battery_initial``);
+``~teleport`` (autocharge/Teleport: x [m], y [m], yaw [rad] of base_link in world) puts it at
+a pose, at rest. Both drop the last cmd_vel and stop the wheels, and happen in the main loop
+between two physics steps (the call returns once done); sim time goes on. With
+``odometry_source: world`` odom jumps with the robot, with ``encoder`` or ``external`` it does
+not (a robot carried elsewhere) until a reset zeroes the encoder odometry.
 """
+import collections
 import dataclasses
 import threading
 import time
@@ -44,9 +54,11 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, JointState
 from std_msgs.msg import Bool
+from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
 from autocharge import charging, geometry, kinematics
+from autocharge.srv import Teleport, TeleportResponse
 from autocharge.config import ConfigError, check
 from autocharge.ros import params
 from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, numpy_to_image,
@@ -69,6 +81,8 @@ FIRMWARE_PHASE = 0.05      # [s] the run starts this long after a wheel_encoder 
 #                            firmware: the same phase of its 100 ms period in every run
 CLOCK_LEAD = 0.005         # [s] wall clock the /clock goes out before the firmware's bytes
 PREROLL_REPLY_TIMEOUT = 0.2  # [s] wall clock: wait for the host while the chain comes up
+MOVE_TIMEOUT = 10.0        # [s] wall clock a ~reset / ~teleport call waits for the main loop
+LATENCY_WINDOW = 10000     # [frames] pipeline latencies kept for the summary (the last ones)
 DRIVES = ("ideal", "firmware")
 ODOMETRY_SOURCES = ("world", "encoder", "external")
 
@@ -230,10 +244,15 @@ class BridgeNode:
         self.timeouts = WallTimeouts()
         self.stages = StageTimer()          # wall time per camera frame, by stage
         self._sent = None                   # [s] perf_counter when the last frame went out
-        self.latencies = []                 # [s] wall clock from a frame to its cmd_vel
+        # [s] wall clock from a frame to its cmd_vel, the last LATENCY_WINDOW (a long run
+        # must not grow)
+        self.latencies = collections.deque(maxlen=LATENCY_WINDOW)
+        self._moves = []                    # ~reset / ~teleport requests for the main loop
         rospy.on_shutdown(self._on_shutdown)
         # tcp_nodelay: small messages on the lockstep path must not wait for Nagle's algorithm
         self.cmd_sub = rospy.Subscriber("cmd_vel", Twist, self._on_cmd, queue_size=1, tcp_nodelay=True)
+        self.reset_srv = rospy.Service("~reset", Trigger, self._on_reset)
+        self.teleport_srv = rospy.Service("~teleport", Teleport, self._on_teleport)
         rospy.loginfo("pybullet_bridge: world ready, robot at (%.3f m, %.3f m, %.3f rad), camera "
                       "%dx%d at %.1f Hz, odometry from %s, lockstep %s, pace %g",
                       cfg.start_x, cfg.start_y, cfg.start_yaw, cfg.camera_width, cfg.camera_height,
@@ -252,6 +271,51 @@ class BridgeNode:
             return
         with self._lock:
             self._pending = (v, w)
+
+    def _on_reset(self, _req):
+        ok, message = self._move(None)
+        return TriggerResponse(success=ok, message=message)
+
+    def _on_teleport(self, req):
+        if not (geometry.all_finite(req.x, req.y, req.yaw)
+                and abs(req.x) <= 20.0 and abs(req.y) <= 20.0):
+            return TeleportResponse(success=False, message="pose (%r, %r, %r) is not finite or "
+                                    "not within 20 m of the origin" % (req.x, req.y, req.yaw))
+        ok, message = self._move((req.x, req.y, req.yaw))
+        return TeleportResponse(success=ok, message=message)
+
+    def _move(self, pose):
+        """A reset (pose None) or teleport (x, y, yaw) done by the main loop between two
+        steps (_do_moves); waits for it up to MOVE_TIMEOUT of wall clock. (ok, message)."""
+        done = {"event": threading.Event(), "message": ""}
+        with self._lock:
+            self._moves.append((pose, done))
+        if not done["event"].wait(MOVE_TIMEOUT) or self._stopping:
+            with self._lock:
+                if (pose, done) in self._moves:
+                    self._moves.remove((pose, done))
+            return False, "the simulation did not step within %.0f s" % MOVE_TIMEOUT
+        return True, done["message"]
+
+    def _do_moves(self, t):
+        """The main loop, between two steps at sim time t [s]: the ~reset / ~teleport requests.
+        The pending cmd_vel is dropped and the wheels stop (the world's teleport/reset)."""
+        with self._lock:
+            moves, self._moves = self._moves, []
+            self._pending = None
+        for pose, done in moves:
+            if pose is None:
+                self.world.reset()
+                self.battery = charging.Battery(self.cfg.battery_config())
+                pose = (self.cfg.start_x, self.cfg.start_y, self.cfg.start_yaw)
+                what = "reset to the start state"
+            else:
+                self.world.teleport(*pose)
+                what = "teleported"
+            done["message"] = "%s: base_link at (%.3f m, %.3f m, %.3f rad) at t=%.3f s" % (
+                what, pose[0], pose[1], pose[2], t)
+            rospy.loginfo("pybullet_bridge: %s", done["message"])
+            done["event"].set()
 
     def _on_shutdown(self):
         self._stopping = True
@@ -273,6 +337,8 @@ class BridgeNode:
             firmware = self.firmware is not None
             while not (self._stopping or rospy.is_shutdown()):
                 t = world.time + self._offset
+                if self._moves:
+                    self._do_moves(t)
                 frame, update = t >= next_camera - half, t >= next_update - half
                 if frame or update:
                     # /clock only when something is stamped: a publish per physics step cost
@@ -337,7 +403,7 @@ class BridgeNode:
                           % ", ".join("%s %.2f/%.2f" % (k, m, a) for k, (m, a) in cost.items()))
         if self.latencies:
             rospy.loginfo("pybullet_bridge: pipeline latency, frame out to its cmd_vel [ms] "
-                          "median/mean: %.2f/%.2f (%d frames)"
+                          "median/mean: %.2f/%.2f (the last %d frames)"
                           % (1e3 * np.median(self.latencies), 1e3 * np.mean(self.latencies),
                              len(self.latencies)))
 

@@ -108,11 +108,15 @@ class DockMonitorNode:
 
     def on_state(self, msg):
         with self.lock:
+            if self.evaluator.outcome is not None:  # judged: nothing more is kept (a launch
+                return                              # that runs on, a soak, must not grow)
             self._add(self.phases, msg.header.stamp.to_sec(), msg.phase)
             self.judge()
 
     def on_battery(self, msg):
         with self.lock:
+            if self.evaluator.outcome is not None:
+                return
             self._add(self.charging, msg.header.stamp.to_sec(),
                       msg.power_supply_status == BatteryState.POWER_SUPPLY_STATUS_CHARGING)
             self.judge()

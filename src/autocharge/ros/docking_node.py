@@ -167,7 +167,11 @@ class DockingNode:
                 self.ready = True
         with self.lock:
             self.frame_wall = time.monotonic()
-            self.publish(self.runner.frame(stamp.to_sec(), tags, odom), stamp)
+            try:
+                self.publish(self.runner.frame(stamp.to_sec(), tags, odom), stamp)
+            except rospy.ROSException:
+                if not rospy.is_shutdown():
+                    raise  # a frame still in flight at shutdown meets closed topics: no error
 
     def on_battery(self, msg):
         with self.lock:

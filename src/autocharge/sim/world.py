@@ -402,6 +402,42 @@ class World:
             return
         self._apply_wheels()
 
+    def teleport(self, x, y, yaw):
+        """Put base_link at (x [m], y [m], yaw [rad]) in world, upright on the floor and at
+        rest (Gazebo's set_model_state): every velocity zero, the command dropped and the wheel
+        motors stopped, as stop(). The wheel angles stay (encoder odometry sees no motion, as
+        of a robot carried elsewhere) and time goes on. Call it between two step()s. Raises
+        ValueError (nothing moved) for a non-finite pose."""
+        if not geometry.all_finite(x, y, yaw):
+            raise ValueError("pose x=%r y=%r yaw=%r is not finite" % (x, y, yaw))
+        self._place(float(x), float(y), float(yaw), wheel_angles=None)
+
+    def reset(self):
+        """Back to the start state (Gazebo's reset_world): the start pose of the config, at
+        rest, the command dropped, the wheel angles and the encoder odometry at zero. Time goes
+        on (sim time never runs back; Gazebo's reset_simulation would reset it too)."""
+        cfg = self.cfg
+        self._place(cfg.start_x, cfg.start_y, cfg.start_yaw, wheel_angles=(0.0, 0.0))
+        self.odometry = WheelOdometry(cfg.wheel_separation, self.radius)
+        self.odometry.update(*self.wheel_states()[0])
+
+    def _place(self, x, y, yaw, wheel_angles):
+        """base_link at (x, y, yaw) at axle height, at rest; wheel angles [rad] set, or kept
+        when None. Contacts are recomputed for the new pose (in_contact() at once)."""
+        c = self._client
+        self.stop()
+        t_world_base = geometry.planar_transform(x, y, yaw)
+        t_world_base[2, 3] = self.radius
+        pos, orn = geometry.transform_parts(t_world_base @ geometry.invert(self._t_com_base))
+        p.resetBasePositionAndOrientation(self.robot, pos, orn, physicsClientId=c)
+        p.resetBaseVelocity(self.robot, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=c)
+        angles = self.wheel_states()[0] if wheel_angles is None else wheel_angles
+        for joint, angle in zip(self.wheel_joints, angles):
+            p.resetJointState(self.robot, joint, targetValue=angle, targetVelocity=0.0,
+                              physicsClientId=c)
+        self.stop()  # the motors again: resetJointState leaves them as they were
+        p.performCollisionDetection(physicsClientId=c)
+
     # ---- state ----------------------------------------------------------------------------
     def base_pose(self):
         """T_world_base (4x4) of base_link's frame (not the inertial frame pybullet reports)."""
