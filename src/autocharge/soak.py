@@ -122,6 +122,10 @@ def summarize(cycles, start, end, error_lines, wall_time, baseline=None, shutdow
     over = {n: d["over"] for n, d in g.items() if d["over"]}
     rss = [(d["rss_mb"], n) for n, d in g.items() if not d["gone"]]
     dock_times = sorted(c["dock_sim_time"] for c in cycles if c.get("dock_success"))
+    # [s] wall clock per cycle, median of the first and of the last tenth: a system that slows
+    # down with the run (a list searched each message, say) shows here
+    tenth = max(1, len(cycles) // 10)
+    walls = [c.get("dock_wall_time", 0.0) + c.get("undock_wall_time", 0.0) for c in cycles]
     return {
         "cycles": len(cycles), "passed": passed,
         "charged": sum(1 for c in cycles if c.get("dock_success") and c.get("charging")),
@@ -129,6 +133,7 @@ def summarize(cycles, start, end, error_lines, wall_time, baseline=None, shutdow
         "outcomes": outcomes,
         "failed_cycles": [c.get("cycle") for c in cycles if not cycle_ok(c)],
         "dock_sim_time_median": dock_times[len(dock_times) // 2] if dock_times else None,
+        "cycle_wall_first": _median(walls[:tenth]), "cycle_wall_last": _median(walls[-tenth:]),
         "growth": g, "growth_from_start": growth(start, end), "over_bars": over,
         "rss_growth_max_mb": max(rss)[0] if rss else None,
         "rss_growth_max_node": max(rss)[1] if rss else None,
@@ -139,6 +144,11 @@ def summarize(cycles, start, end, error_lines, wall_time, baseline=None, shutdow
         "wall_time": wall_time,
         "ok": bool(cycles) and passed == len(cycles) and not over and not error_lines,
     }
+
+
+def _median(values):
+    v = sorted(values)
+    return v[len(v) // 2] if v else None
 
 
 def _examples(lines, n=20):

@@ -17,7 +17,7 @@ SCRIPTS = sorted(os.path.basename(p) for p in glob.glob(os.path.join(ROOT, "scri
 SHARED = ["package.xml", "launch/sim_docking.launch", "launch/replay.launch",
           "launch/robot.launch", "launch/includes/sim.launch.xml", "config/sim.yaml",
           "config/docking.yaml", "urdf/robot.urdf", "urdf/station.urdf", "urdf/meshes/tag.obj",
-          "rviz/docking.rviz", "msg/DistanceAngle.msg", "action/Dock.action",
+          "rviz/docking.rviz", "msg/DistanceAngle.msg", "action/Dock.action", "srv/Teleport.srv",
           "firmware/Makefile", "firmware/autocharge_base/autocharge_base.ino",
           "firmware/lib/ros_lib/ros.h", "firmware/sim/base_bench.c"]
 

@@ -92,9 +92,11 @@ def test_summary_of_a_clean_soak():
     assert s["ok"] and s["passed"] == 3 and s["charged"] == 3 and s["undocked"] == 3
     assert s["outcomes"] == {"NONE/NONE": 3} and s["failed_cycles"] == []
     assert s["dock_sim_time_median"] == 22.0
+    assert s["cycle_wall_first"] is None or s["cycle_wall_first"] >= 0.0
     assert s["rss_growth_max_mb"] == pytest.approx(1.0) and s["rss_growth_max_node"] == "/a"
     line = soak.summary_line(s)
-    assert line.startswith("soak: cycles 3 passed 3 charged 3 undocked 3 rss_growth_max_mb 1.00 (/a)")
+    assert line.startswith("soak: cycles 3 passed 3 charged 3 undocked 3 "
+                           "rss_growth_max_mb 1.00 (/a)")
     assert line.endswith("ok yes")
 
 
@@ -113,6 +115,7 @@ def test_summary_flags_failures_growth_and_error_lines():
     assert not soak.summarize(clean, start, end, [], 1.0)["ok"]  # 6 MB from the start
     hits = [("/x/rosout.log", 3, "1.0 ERROR /n [f] bad")]
     s = soak.summarize(clean, start, start, hits, 1.0)
-    assert not s["ok"] and s["error_lines"] == 1 and s["error_examples"] == ["rosout.log:3: 1.0 ERROR /n [f] bad"]
+    assert not s["ok"] and s["error_lines"] == 1
+    assert s["error_examples"] == ["rosout.log:3: 1.0 ERROR /n [f] bad"]
     s = soak.summarize(clean, start, start, [], 1.0, shutdown_lines=hits)
     assert s["ok"] and s["shutdown_error_lines"] == 1  # reported, apart from the bar

@@ -313,7 +313,11 @@ def report(s):
         print("%-28s %8.1f %8.1f %+8.2f %6d %6d %+6d %8d %6d %+6d" % (
             n, b["rss_mb"], e["rss_mb"], e["rss_mb"] - b["rss_mb"], b["fds"], e["fds"],
             e["fds"] - b["fds"], b["threads"], e["threads"], e["threads"] - b["threads"]))
-    print("outcomes (dock/undock): %s" % ", ".join("%s %d" % kv for kv in sorted(s["outcomes"].items())))
+    if s["cycle_wall_first"] is not None:
+        print("wall clock per cycle (dock + undock), median of the first / last tenth: "
+              "%.1f / %.1f s" % (s["cycle_wall_first"], s["cycle_wall_last"]))
+    print("outcomes (dock/undock): %s"
+          % ", ".join("%s %d" % kv for kv in sorted(s["outcomes"].items())))
     if s["over_bars"]:
         print("over the bars (RSS > %.0f MB, fds or threads changed): %s" % (
             soak.RSS_GROWTH_LIMIT, ", ".join("%s %s" % (n, "/".join(v))
