@@ -82,7 +82,8 @@ FIRMWARE_PHASE = 0.05      # [s] the run starts this long after a wheel_encoder 
 CLOCK_LEAD = 0.005         # [s] wall clock the /clock goes out before the firmware's bytes
 PREROLL_REPLY_TIMEOUT = 0.2  # [s] wall clock: wait for the host while the chain comes up
 MOVE_TIMEOUT = 10.0        # [s] wall clock a ~reset / ~teleport call waits for the main loop
-LATENCY_WINDOW = 10000     # [frames] pipeline latencies kept for the summary (the last ones)
+LATENCY_WINDOW = 2000      # [frames] pipeline latencies and stage times kept for the summary
+#                            (the last ones; more than a docking's 120 s time limit at 10 Hz)
 DRIVES = ("ideal", "firmware")
 ODOMETRY_SOURCES = ("world", "encoder", "external")
 
@@ -242,7 +243,7 @@ class BridgeNode:
         self.tf_static = tf2_ros.StaticTransformBroadcaster()
         self.camera_info = self._camera_info()
         self.timeouts = WallTimeouts()
-        self.stages = StageTimer()          # wall time per camera frame, by stage
+        self.stages = StageTimer(window=LATENCY_WINDOW)  # wall time per camera frame, by stage
         self._sent = None                   # [s] perf_counter when the last frame went out
         # [s] wall clock from a frame to its cmd_vel, the last LATENCY_WINDOW (a long run
         # must not grow)

@@ -12,8 +12,9 @@ that the charger says charging (``battery_state``), sends ``undock_robot``. Outp
     cycles.jsonl   one line per cycle: start pose, each goal's result code, sim and wall time,
                    charging, errors
     nodes.jsonl    one line per sample of every node's RSS [MB], open fds and threads (from
-                   /proc, pids by the master's getPid): at the start, after the warm-up,
-                   every --stats-every cycles and at the end
+                   /proc, pids by the master's getPid): at the start, at the baseline
+                   (after --warmup cycles and --warmup-wall seconds), every --stats-every
+                   cycles and at the end
     summary.json   the summary (autocharge.soak.summarize), also printed; the last line of the
                    output is autocharge.soak.summary_line's
     launch.log, log/   the launch's output and its ROS logs (scanned for ERROR lines at the end)
@@ -44,6 +45,10 @@ WALL_MIN = 300.0         # [s] ... and at least this
 STOP_TIMEOUT = 30.0      # [s] wall clock for the launch to end after SIGINT
 POLL = 0.05              # [s] wall clock between two looks at a goal
 SAMPLE_SETTLE = 0.5      # [s] wall clock between asking the pids and reading /proc
+# [s] wall clock from the start to the baseline at least: the master's XML-RPC calls to the
+# nodes while they registered leave kept-alive connections, a thread and a descriptor each in
+# the node, that close when rospy's default socket timeout (60 s) runs out
+WARMUP_WALL = 90.0
 
 
 def node_pids(master, caller):
@@ -214,6 +219,9 @@ def main(argv=None):
     ap.add_argument("--warmup", type=int, default=1,
                     help="cycles before the baseline the bars are judged from (default 1; the "
                          "growth from the very start is reported beside it)")
+    ap.add_argument("--warmup-wall", type=float, default=WARMUP_WALL,
+                    help="[s] wall clock after the start before the baseline (default %.0f: "
+                         "rospy's idle XML-RPC connections time out after 60 s)" % WARMUP_WALL)
     ap.add_argument("--launch-arg", action="append", default=[],
                     help="extra roslaunch name:=value (repeatable)")
     a = ap.parse_args(argv)
@@ -255,7 +263,8 @@ def main(argv=None):
 
         open(os.path.join(out, "nodes.jsonl"), "w").close()
         start = take(0)
-        baseline = start if a.warmup <= 0 else None
+        start_wall = time.monotonic()
+        baseline = None
         print("soak: %d nodes up after %.1f s; %d cycles from seed %d"
               % (len(start), time.monotonic() - w0, a.cycles, a.seed), flush=True)
         with open(os.path.join(out, "cycles.jsonl"), "w") as f:
@@ -273,13 +282,14 @@ def main(argv=None):
                                  c["undock_result"], c["undock_sim_time"],
                                  "; " + "; ".join(c["errors"]) if c["errors"] else ""),
                       flush=True)
-                if i == a.warmup:
-                    baseline = take(i)
+                if (baseline is None and i >= a.warmup
+                        and time.monotonic() - start_wall >= a.warmup_wall and i != a.cycles):
+                    baseline, baseline_cycle = take(i), i
                 elif a.stats_every > 0 and i % a.stats_every == 0 and i != a.cycles:
                     take(i)
         end = take(len(cycles))
-        if baseline is None:
-            baseline = start
+        if baseline is None:  # a run too short for the warm-up: judged from the start
+            baseline, baseline_cycle = start, 0
         wall = time.monotonic() - w0
         logs = [log_dir, os.path.join(out, "launch.log")]
         marks = soak.log_marks(logs)  # where the logs stood before the shutdown
@@ -287,7 +297,8 @@ def main(argv=None):
         stop_launch(proc)
         running, stopping = soak.split_by_marks(soak.scan_logs(logs), marks)
         s = soak.summarize(cycles, start, end, running, wall, baseline, stopping)
-        s.update(seed=a.seed, warmup=a.warmup, launch_args=a.launch_arg,
+        s.update(seed=a.seed, warmup=a.warmup, warmup_wall=a.warmup_wall,
+                 baseline_cycle=baseline_cycle, launch_args=a.launch_arg,
                  nodes={n: {"start": start.get(n), "baseline": baseline.get(n), "end": end.get(n)}
                         for n in sorted(set(start) | set(end))})
         with open(os.path.join(out, "summary.json"), "w") as f:
@@ -303,6 +314,8 @@ def main(argv=None):
 
 
 def report(s):
+    print("baseline: after cycle %d; growth from it to the end (from the start in summary.json)"
+          % s["baseline_cycle"])
     print("%-28s %8s %8s %8s %6s %6s %6s %8s %6s %6s" % (
         "node", "rss0 MB", "rss MB", "grow MB", "fd0", "fd", "dfd", "threads0", "thr", "dthr"))
     for n, d in sorted(s["nodes"].items()):

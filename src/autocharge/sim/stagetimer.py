@@ -14,7 +14,7 @@ class StageTimer:
     ``window`` cycles are kept (a run of any length takes bounded memory).
     """
 
-    def __init__(self, clock=time.perf_counter, window=10000):
+    def __init__(self, clock=time.perf_counter, window=2000):
         self._clock = clock
         self._window = window     # [cycles] kept per stage
         self._stage = None        # running stage name
