@@ -58,7 +58,6 @@ from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
 from autocharge import charging, geometry, kinematics
-from autocharge.srv import Teleport, TeleportResponse
 from autocharge.config import ConfigError, check
 from autocharge.ros import params
 from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, numpy_to_image,
@@ -69,6 +68,7 @@ from autocharge.sim.firmware_drive import COMMAND_TOPIC, DriveChainConfig, Firmw
 from autocharge.sim.pacing import Pacer
 from autocharge.sim.stagetimer import StageTimer
 from autocharge.sim.world import World, WorldConfig
+from autocharge.srv import Teleport, TeleportResponse
 
 # Odometry covariance, as gazebo_ros_diff_drive fills it: (x, y, z, roll, pitch, yaw) diagonal
 # [m^2, rad^2]; z, roll and pitch are not observed by a planar robot (huge variance).

@@ -184,7 +184,11 @@ class DetectorNode:
                 # this node time on the simulation's lockstep path)
                 self.tf_listener.unregister()
         self.last_stamp = t
-        self.publish(msg.header.stamp, frame, detections)
+        try:
+            self.publish(msg.header.stamp, frame, detections)
+        except rospy.ROSException:
+            if not rospy.is_shutdown():
+                raise  # an image still in flight at shutdown meets closed topics: no error
 
     def publish(self, stamp, frame, detections):
         out_frame = self.cfg.output_frame or frame

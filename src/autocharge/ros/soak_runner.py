@@ -194,6 +194,11 @@ def run_cycle(robot, i, pose, a):
         c["errors"].append("dock: %s: %s" % (code, msg))
     elif not c["charging"]:
         c["errors"].append("dock succeeded but battery_state does not say charging")
+    elif a.charge_time > 0.0:  # on the charger a while, as a robot that needs the charge
+        robot.wait_sim(a.charge_time, max(WALL_MIN, WALL_PER_SIM * a.charge_time))
+        c.update(charging_end=robot.charging(), battery_end=robot.battery.percentage)
+        if not c["charging_end"]:
+            c["errors"].append("stopped charging within %.0f s on the charger" % a.charge_time)
     ok, code, msg, sim, wall = robot.run_goal(robot.undock, UndockGoal("", a.undock_time),
                                               UndockResult, a.undock_time or 30.0)
     c.update(undock_success=ok, undock_result=code, undock_message=msg, undock_sim_time=sim,
@@ -214,6 +219,10 @@ def main(argv=None):
                     help="[s] sim time limit of each docking; 0 = the node's (120)")
     ap.add_argument("--undock-time", type=float, default=0.0,
                     help="[s] sim time limit of each undocking; 0 = the node's (30)")
+    ap.add_argument("--charge-time", type=float, default=0.0,
+                    help="[s] sim time to stay on the charger before undocking (default 0: "
+                         "undock once charging is confirmed; the battery then runs down "
+                         "over a long soak)")
     ap.add_argument("--stats-every", type=int, default=10,
                     help="sample the nodes' resources every N cycles (default 10)")
     ap.add_argument("--warmup", type=int, default=1,
