@@ -51,7 +51,9 @@ def test_scan_logs_finds_every_format(tmp_path):
     (tmp_path / "run").mkdir()
     (tmp_path / "run" / "docking-6.log").write_text(
         "[rosout][INFO] 2026-12-19 21:54:33,309: fine\n"
-        "[rospy.topics][ERROR] 2026-12-19 21:54:33,309: bad callback\n")
+        "[rospy.topics][ERROR] 2026-12-19 21:54:33,309: bad callback\n"
+        "[rospy.internal][WARNING] 2026-12-19 22:30:12,983: Unknown error initiating TCP/IP "
+        "socket to vm:39949 (http://vm:46861/): Traceback (most recent call last):\n")
     (tmp_path / "run" / "rosout.log").write_text(
         "1.8 INFO /soak [a.py:1(f)] [topics: /rosout] the word ERROR in a message\n"
         "1.8 ERROR /soak [a.py:1(f)] [topics: /rosout] an error\n"
