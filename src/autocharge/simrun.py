@@ -114,6 +114,13 @@ def _end(status, started_file, log_dir, output):
     return RunEnd(status, started, find_cause([output[0]] + logs, output[1]))
 
 
+def launch_env(port, log_dir):
+    """The environment of a roslaunch with its own master on ``port`` (a MasterPort), logging
+    into ``log_dir``, the package's logging configuration (config/python_logging.conf)."""
+    return dict(os.environ, ROS_MASTER_URI=port.uri, ROS_LOG_DIR=log_dir,
+                ROS_PYTHON_LOG_CONFIG_FILE=package_file("config", "python_logging.conf"))
+
+
 def stop(proc, grace=STOP_GRACE):
     """End a roslaunch as Ctrl-C does (SIGINT: it stops its nodes, each in its own process
     group), killing it only if it has not ended after ``grace`` [s] of wall clock."""
@@ -137,8 +144,7 @@ def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None
     later: the next run need not wait for it."""
     port = MasterPort()
     log_dir = os.path.abspath(log_dir)
-    env = dict(os.environ, ROS_MASTER_URI=port.uri, ROS_LOG_DIR=log_dir,
-               ROS_PYTHON_LOG_CONFIG_FILE=package_file("config", "python_logging.conf"))
+    env = launch_env(port, log_dir)
     os.makedirs(log_dir, exist_ok=True)
     started_file = os.path.join(log_dir, "started")
     if os.path.exists(started_file):
@@ -210,6 +216,13 @@ def launch_retrying(x, y, yaw, result_file, log_dir, launch_args=(), timeout=Non
 
 
 SIGINT_EXIT = 2.0  # [s] wall clock a node may take to exit after roslaunch's SIGINT
+# a log line at ERROR or FATAL, in the formats ROS 1 writes: a node's screen output
+# ("[ERROR] [1700000000.1]: ..."), its log file ("[rospy.core][ERROR] 2026-...") and
+# rosout.log ("1700000000.1 ERROR /node [file:line(function)] ..."); and a Python traceback
+# that starts a line (an uncaught exception on a node's screen). A traceback inside a WARN
+# record (rospy's "Unknown error initiating TCP/IP socket ...: Traceback ...", a connection
+# being set up while its subscriber is unregistered) is rospy's own warning, not an error.
+ERROR_LINE = re.compile(r"\[(ERROR|FATAL)\]|^\d+\.\d+ (ERROR|FATAL) |^Traceback \(most recent call")
 _LOG_STAMP = re.compile(r"^\[(\S+)\]\[(\w+)\] (\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d{3}): (.*)$")
 
 
@@ -239,7 +252,7 @@ def log_problems(log_dir, sigint_exit=SIGINT_EXIT):
             problems.append("%s: NUL bytes at %d" % (name, text.index("\0")))
         sent = {}
         for line in text.splitlines():
-            if "[ERROR]" in line or "][ERROR]" in line or " ERROR " in line:
+            if ERROR_LINE.search(line):
                 problems.append("%s: %s" % (name, line.strip()[:200]))
             m = _LOG_STAMP.match(line)
             if not m or m.group(1) != "roslaunch":

@@ -9,20 +9,14 @@ undocked, no node grew by more than ``RSS_GROWTH_LIMIT`` nor changed its descrip
 (beyond ``FD_TOLERANCE`` / ``THREAD_TOLERANCE``), and no log holds an ERROR (or FATAL) line.
 """
 import os
-import re
+
+from autocharge.simrun import ERROR_LINE
 
 RSS_GROWTH_LIMIT = 5.0   # [MB] resident memory a node may gain over the soak
 FD_TOLERANCE = 0         # [-] open file descriptors a node may gain (or lose)
 THREAD_TOLERANCE = 0     # [-] threads a node may gain (or lose)
 PAGE_KB = 1024.0         # [kB per MB]
 
-# a log line at ERROR or FATAL, in the formats ROS 1 writes: a node's screen output
-# ("[ERROR] [1700000000.1]: ..."), its log file ("[rospy.core][ERROR] 2026-...") and
-# rosout.log ("1700000000.1 ERROR /node [file:line(function)] ..."); and a Python traceback
-# that starts a line (an uncaught exception on a node's screen). A traceback inside a WARN
-# record (rospy's "Unknown error initiating TCP/IP socket ...: Traceback ...", a connection
-# being set up while its subscriber is unregistered) is rospy's own warning, not an error.
-ERROR_LINE = re.compile(r"\[(ERROR|FATAL)\]|^\d+\.\d+ (ERROR|FATAL) |^Traceback \(most recent call")
 
 
 def proc_stats(pid, proc="/proc"):

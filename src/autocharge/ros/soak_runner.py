@@ -26,7 +26,6 @@ time limits, or --dock-time / --undock-time); wall-clock limits are only a backs
 import argparse
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -35,6 +34,7 @@ import xmlrpc.client
 from autocharge import benchmark as bm
 from autocharge import soak
 from autocharge.masterport import MasterPort
+from autocharge.simrun import launch_env, stop
 
 NODE = "soak"
 UP_TIMEOUT = 180.0       # [s] wall clock for the launch to come up (master, action servers)
@@ -42,7 +42,6 @@ SETTLE = 0.3             # [s] sim time after a teleport before the goal (the ro
 #                          frames of the new pose reach the pipeline)
 WALL_PER_SIM = 20.0      # [-] wall backstop of a goal: this many times its sim time limit ...
 WALL_MIN = 300.0         # [s] ... and at least this
-STOP_TIMEOUT = 30.0      # [s] wall clock for the launch to end after SIGINT
 POLL = 0.05              # [s] wall clock between two looks at a goal
 SAMPLE_SETTLE = 0.5      # [s] wall clock between asking the pids and reading /proc
 # [s] wall clock from the start to the baseline at least: the master's XML-RPC calls to the
@@ -86,7 +85,7 @@ def start_launch(a, out, port):
     """roslaunch of sim_docking.launch on ``port`` (its output into out/launch.log)."""
     log_dir = os.path.join(out, "log")
     os.makedirs(log_dir, exist_ok=True)
-    env = dict(os.environ, ROS_MASTER_URI=port.uri, ROS_LOG_DIR=log_dir)
+    env = launch_env(port, os.path.abspath(log_dir))
     cmd = ["roslaunch", "-p", str(port.port), "autocharge", "sim_docking.launch",
            "dock_on_start:=false", "dock_id:=" + a.dock,
            "serial_link:=" + os.path.join(os.path.abspath(log_dir), "base_serial")] + a.launch_arg
@@ -94,16 +93,6 @@ def start_launch(a, out, port):
     # its own process group: a CTRL-C of the soak reaches it as our SIGINT, not twice
     return subprocess.Popen(cmd, env=env, stdout=logf, stderr=subprocess.STDOUT,
                             preexec_fn=os.setpgrp), log_dir
-
-
-def stop_launch(proc):
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=STOP_TIMEOUT)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
 
 
 class Robot:
@@ -303,7 +292,7 @@ def main(argv=None):
         logs = [log_dir, os.path.join(out, "launch.log")]
         marks = soak.log_marks(logs)  # where the logs stood before the shutdown
         rospy.signal_shutdown("soak ended")
-        stop_launch(proc)
+        stop(proc)
         running, stopping = soak.split_by_marks(soak.scan_logs(logs), marks)
         s = soak.summarize(cycles, start, end, running, wall, baseline, stopping)
         s.update(seed=a.seed, warmup=a.warmup, warmup_wall=a.warmup_wall,
@@ -317,7 +306,7 @@ def main(argv=None):
     finally:
         if not rospy.is_shutdown():
             rospy.signal_shutdown("soak ended")
-        stop_launch(proc)
+        stop(proc)
         port.release()
     return status
 
