@@ -214,6 +214,7 @@ class BridgeNode:
         self._covariance = _covariance()
         self._outstanding = None            # [s] stamp of a frame whose answer is still to act
         self._held = []                     # state messages held back until that answer came
+        self._start_seen = False            # the lockstep start frame has reached a subscriber
         self._encoders_since_frame = 0      # firmware wheel_encoder messages since that frame
         self.firmware = None
         self._mcu_base = 0.0                # [s] firmware time - world time
@@ -448,7 +449,9 @@ class BridgeNode:
             self._publish_clock(first + (LOCKSTEP_START - first) * waited / (waited + 1.0))
             self._publish_state(first, truth=False)
             if self.firmware is None:
-                answered = self._publish_frame(first) and self._wait_answer(first, warn=False)
+                seen = self._publish_frame(first, again=self._start_seen)
+                self._start_seen = self._start_seen or seen
+                answered = seen and self._wait_answer(first, warn=False)
             else:
                 answered = self._preroll_firmware(first, mcu, wall0)
             if answered or waited > self.cfg.startup_timeout:
@@ -485,9 +488,10 @@ class BridgeNode:
                 return False
             rospy.loginfo("pybullet_bridge: firmware chain up after %.1f s (firmware time "
                           "%.3f s)" % (time.monotonic() - wall0, mcu[0]))
-        if not self._publish_frame(t):
+        if not self._publish_frame(t, again=self._start_seen):
             time.sleep(0.05)
             return False
+        self._start_seen = True
         deadline = time.monotonic() + self.cfg.lockstep_timeout
         while not self._answered.is_set() and time.monotonic() < deadline and not self._stopping:
             mcu[0] += dt  # the firmware and its host go on: the pipeline needs their odom
@@ -562,16 +566,19 @@ class BridgeNode:
         self.stages.stop()
         return rgb
 
-    def _publish_frame(self, t, rgb=None):
+    def _publish_frame(self, t, rgb=None, again=False):
         """Publish the frame at sim time t [s] (``rgb``: its image, rendered here if None);
-        True when someone subscribes (so an answer will come)."""
+        True when someone subscribes (so an answer will come). ``again``: the frame was sent
+        before (the lockstep start's): an answer to an earlier copy, however late, answers it
+        too (the pipeline answers each stamp once)."""
         stamp = sec_to_stamp(t)
         if rgb is None:
             rgb = self._render()
         self.stages.start("image_publish")
         image = numpy_to_image(rgb, "rgb8", stamp, self.cfg.camera_frame)
         self.camera_info.header.stamp = stamp
-        self._answered.clear()  # only a cmd_vel from now on answers this frame
+        if not again:
+            self._answered.clear()  # only a cmd_vel from now on answers this frame
         self.info_pub.publish(self.camera_info)  # first: a detector has it when the image comes
         self.image_pub.publish(image)
         self._sent = time.perf_counter()
