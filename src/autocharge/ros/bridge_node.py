@@ -444,9 +444,16 @@ class BridgeNode:
         mcu = [0.0]  # [s] firmware time during the start (the world stands still)
         # [s] the start frame's stamp (half LOCKSTEP_START for a camera slower than 1 Hz)
         first = max(0.5 * LOCKSTEP_START, LOCKSTEP_START - 1.0 / self.cfg.camera_rate)
+        tf_listeners = -1  # /tf's subscribers when the start state last went out
         while not (self._stopping or rospy.is_shutdown()):
             waited = time.monotonic() - wall0
             self._publish_clock(first + (LOCKSTEP_START - first) * waited / (waited + 1.0))
+            if self.tf_pub.get_num_connections() != tf_listeners:
+                # a tf listener that came after the start state went out has not got it, and
+                # without it cannot answer the start frame: send it again (a listener that has
+                # it already ignores it, with tf2's TF_REPEATED_DATA warning)
+                tf_listeners = self.tf_pub.get_num_connections()
+                self._last_stamp = None
             self._publish_state(first, truth=False)
             if self.firmware is None:
                 seen = self._publish_frame(first, again=self._start_seen)

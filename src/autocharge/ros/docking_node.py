@@ -169,6 +169,8 @@ class DockingNode:
 
     # ---- camera frames, battery, watchdog ----------------------------------------------------
     def on_frame(self, msg):
+        if rospy.core.is_shutdown_requested():
+            return  # on_shutdown has stopped the robot; no cycle (nor log line) after it
         stamp = msg.header.stamp if not msg.header.stamp.is_zero() else rospy.Time.now()
         odom, tags = None, {}
         if self.runner.jumps_back(stamp.to_sec()):
