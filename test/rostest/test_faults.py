@@ -317,7 +317,9 @@ class FaultTest(unittest.TestCase):
                "%.2f m/s rim speed, bound %.3f s" % (stops[0] - at["t"], stopped - at["t"],
                                                      at["rim"], bound))
         self.assertGreater(at["rim"], STOP_SPEED, "not moving at the kill")
-        self.assertLessEqual(stops[0] - at["t"], CAMERA_PERIOD + TIME_EPS, "stop commanded late")
+        # the kill's time is this node's clock, which may lag the bridge's by CLOCK_LAG
+        self.assertLessEqual(stops[0] - at["t"], CAMERA_PERIOD + CLOCK_LAG + TIME_EPS,
+                             "stop commanded late")
         self.assertLessEqual(stopped - at["t"], bound, "stopped late")
         self.assert_logged("/docking", "ar_pose_marker", "lost")
         state, result = self.result()
