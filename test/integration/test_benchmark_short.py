@@ -125,7 +125,8 @@ def test_a_stopped_benchmark_leaves_no_simulation_running(tmp_path):
     """SIGTERM (or Ctrl-C) ends the benchmark, its running launches stopped and no new one
     started: no master or node of it outlives it."""
     poses = tmp_path / "poses.csv"
-    poses.write_text("x,y,yaw\n-2.5,0.0,0.0\n-1.6,-0.3,0.1\n-2.0,0.2,0.0\n-1.2,0.25,-0.1\n")
+    # far starts: long dockings, so that the stop comes mid-docking
+    poses.write_text("x,y,yaw\n-3.2,0.0,0.0\n-3.2,0.3,-0.1\n-3.2,-0.3,0.1\n-3.2,0.1,0.0\n")
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, BENCHMARK, "--poses", str(poses), "--jobs", "2",
                              "--out", str(out)], stdout=subprocess.DEVNULL,
@@ -138,7 +139,10 @@ def test_a_stopped_benchmark_leaves_no_simulation_running(tmp_path):
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(STOP_WAIT) == 130
     assert not running(out, proc.pid), running(out, proc.pid)
-    assert not [f for f in os.listdir(str(out)) if f.startswith("attempt_")]  # none kept
+    # an attempt that ended before the SIGTERM keeps its result; none was cut short and kept
+    for name in (f for f in os.listdir(str(out)) if f.startswith("attempt_")):
+        r = load(out, name)
+        assert r["result"] != "stopped" and "frames" in r, r
 
 
 def running(out, benchmark):

@@ -238,16 +238,20 @@ class DockActionTest(unittest.TestCase):
         def during(fb):
             if fb.docking_time > CANCEL_AFTER and "sim" not in sent:
                 self.assertGreater(self.truth.speed()[0], STOP_SPEED, "not moving before the cancel")
-                sent["sim"] = rospy.get_time()
+                with self.truth.lock:
+                    sent["sim"], sent["mark"] = rospy.get_time(), len(self.truth.cmds)
                 self.dock.cancel_goal()
         state, result = self.run_goal(self.dock, DockGoal("station", 0.0), during)
         self.assertEqual(state, GoalStatus.PREEMPTED)
         self.assertEqual(result.error_code, DockResult.CANCELLED, result.error_msg)
-        after = [(t, c) for t, c in self.truth.cmds if t >= sent["sim"]]
-        self.assertTrue(after, "no cmd_vel after the cancel")
-        t, first = after[0]
-        self.assertEqual((first.linear.x, first.angular.z), (0.0, 0.0), "the first command moves")
-        self.assertLess(t - sent["sim"], CANCEL_STOP, "the stop came late")
+        # a command decided before the cancel reached the node may still be on its way: the
+        # stop must come within CANCEL_STOP, and nothing but stops after it
+        after = self.truth.cmds[sent["mark"]:]
+        stops = [k for k, (t, c) in enumerate(after) if (c.linear.x, c.angular.z) == (0.0, 0.0)]
+        self.assertTrue(stops, "no stop after the cancel")
+        self.assertLess(after[stops[0]][0] - sent["sim"], CANCEL_STOP, "the stop came late")
+        for t, c in after[stops[0]:]:
+            self.assertEqual((c.linear.x, c.angular.z), (0.0, 0.0), "a command moves after the stop")
         self.assert_stopped()
 
     def scenario_undock(self):
