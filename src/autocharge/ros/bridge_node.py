@@ -436,7 +436,9 @@ class BridgeNode:
         but slower and slower, below LOCKSTEP_START: the run itself always starts at sim time
         LOCKSTEP_START, so every stamp of a run is the same number, to the last digit, however
         long the start took. The first frame (and the state it needs) is stamped one camera
-        period before LOCKSTEP_START however often it is sent, so the pipeline sees one frame,
+        period before LOCKSTEP_START however often it is sent (the ideal drive; with the
+        firmware drive each copy carries the clock's time, as the host stamps the firmware's
+        odometry with the clock), so the pipeline sees one frame,
         at one stamp, whatever the start took (a node that gets it twice answers the repeat
         without a second control cycle). Ground truth is not published while waiting. Returns
         the sim time [s] the run starts at."""
@@ -447,20 +449,23 @@ class BridgeNode:
         tf_listeners = -1  # /tf's subscribers when the start state last went out
         while not (self._stopping or rospy.is_shutdown()):
             waited = time.monotonic() - wall0
-            self._publish_clock(first + (LOCKSTEP_START - first) * waited / (waited + 1.0))
-            if self.tf_pub.get_num_connections() != tf_listeners:
-                # a tf listener that came after the start state went out has not got it, and
-                # without it cannot answer the start frame: send it again (a listener that has
-                # it already ignores it, with tf2's TF_REPEATED_DATA warning)
-                tf_listeners = self.tf_pub.get_num_connections()
-                self._last_stamp = None
-            self._publish_state(first, truth=False)
-            if self.firmware is None:
+            clock = first + (LOCKSTEP_START - first) * waited / (waited + 1.0)
+            self._publish_clock(clock)
+            if self.firmware is not None:
+                # the host stamps the firmware's odometry with the clock: the pipeline finds
+                # it only at the clock's own times, so each start frame is stamped with it
+                answered = self._preroll_firmware(clock, mcu, wall0)
+            else:
+                if self.tf_pub.get_num_connections() != tf_listeners:
+                    # a tf listener that came after the start state went out has not got it,
+                    # and without it cannot answer the start frame: send it again (one that
+                    # has it ignores it, with tf2's TF_REPEATED_DATA warning)
+                    tf_listeners = self.tf_pub.get_num_connections()
+                    self._last_stamp = None
+                self._publish_state(first, truth=False)
                 seen = self._publish_frame(first, again=self._start_seen)
                 self._start_seen = self._start_seen or seen
                 answered = seen and self._wait_answer(first, warn=False)
-            else:
-                answered = self._preroll_firmware(first, mcu, wall0)
             if answered or waited > self.cfg.startup_timeout:
                 if answered:
                     rospy.loginfo("pybullet_bridge: the pipeline answered the first frame after "
@@ -495,10 +500,10 @@ class BridgeNode:
                 return False
             rospy.loginfo("pybullet_bridge: firmware chain up after %.1f s (firmware time "
                           "%.3f s)" % (time.monotonic() - wall0, mcu[0]))
-        if not self._publish_frame(t, again=self._start_seen):
+        self._publish_state(t, truth=False)
+        if not self._publish_frame(t):
             time.sleep(0.05)
             return False
-        self._start_seen = True
         deadline = time.monotonic() + self.cfg.lockstep_timeout
         while not self._answered.is_set() and time.monotonic() < deadline and not self._stopping:
             mcu[0] += dt  # the firmware and its host go on: the pipeline needs their odom
