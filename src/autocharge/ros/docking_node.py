@@ -287,7 +287,13 @@ class DockingNode:
         self.ended.append(task)
 
     def on_shutdown(self):
-        """Safe state: zero velocity."""
+        """Safe state: zero velocity. The action servers' status timers stop first: actionlib
+        leaves them running while rospy closes the topics, and a status published then ends
+        their threads in a traceback."""
+        for server in self.servers:
+            timer = getattr(server.action_server, "status_timer", None)
+            if timer is not None:
+                timer.shutdown()
         with self.lock:
             self.runner.cancel("node shutdown")
         self.cmd_pub.publish(Twist())
