@@ -74,7 +74,7 @@ def run_attempt(i, pose, a, out, teardown):
                                   teardown=teardown, stopping=STOPPING)
     if STOPPING.is_set():
         return {"result": "stopped", "attempt": i}
-    docked_at_all = end.status == "result" or end.started  # the last try reached the docking
+    reached = end.status == "result" or end.started  # the last try reached the docking
     if end.status == "result":
         with open(result_file) as f:
             r = json.load(f)
@@ -83,7 +83,7 @@ def run_attempt(i, pose, a, out, teardown):
     else:  # every try broke before the docking started: outside the docking's statistics
         r = {"result": bm.INFRASTRUCTURE, "cause": causes[-1]}
     # tries after the first; the causes of those that broke in start-up
-    r.update(retries=len(causes) - (0 if docked_at_all else 1), retry_causes=causes)
+    r.update(retries=len(causes) - (0 if reached else 1), retry_causes=causes)
     r.update(attempt=i, start=pose._asdict(), wall_time=time.monotonic() - t0)
     with open(result_file, "w") as f:
         json.dump(r, f, indent=1)

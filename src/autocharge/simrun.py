@@ -23,22 +23,24 @@ _LIVE = set()  # the launches of this process that have not ended yet (stop_all)
 _LIVE_LOCK = threading.Lock()
 
 
-class Teardown:
-    """A launch still stopping its nodes after its result; its master port stays reserved
-    until it has ended."""
+class Launch:
+    """A running roslaunch and its reserved master port. ``done()`` once it has ended: it
+    leaves stop_all()'s set and frees the port. As a teardown entry (launch_docking), a launch
+    still stopping its nodes after its result: ``wait()`` for it."""
 
     def __init__(self, proc, port):
         self.proc, self.port = proc, port
+        with _LIVE_LOCK:
+            _LIVE.add(proc)
+
+    def done(self):
+        with _LIVE_LOCK:
+            _LIVE.discard(self.proc)
+        self.port.release()
 
     def wait(self):
         self.proc.wait()
-        _ended(self.proc)
-        self.port.release()
-
-
-def _ended(proc):
-    with _LIVE_LOCK:
-        _LIVE.discard(proc)
+        self.done()
 
 
 def stop_all():
@@ -47,8 +49,7 @@ def stop_all():
     with _LIVE_LOCK:
         live = list(_LIVE)
     for proc in live:
-        stop(proc)
-        _ended(proc)
+        stop(proc)  # its caller's watch sees it end and calls done()
 
 
 def stop_on_sigterm():
@@ -161,39 +162,36 @@ def launch_docking(x, y, yaw, result_file, log_dir, launch_args=(), timeout=None
     stdout.flush()
     output = (stdout.name, stdout.tell())
     try:
-        proc = subprocess.Popen(cmd, env=env, stdout=stdout, stderr=subprocess.STDOUT)
-        with _LIVE_LOCK:
-            _LIVE.add(proc)
+        launch = Launch(subprocess.Popen(cmd, env=env, stdout=stdout, stderr=subprocess.STDOUT),
+                        port)
     finally:
         if own is not None:
             own.close()  # the child has its own copy
     deadline = None if timeout is None else time.monotonic() + timeout
     try:
-        return _watch(proc, port, result_file, started_file, log_dir, output, deadline, teardown)
+        return _watch(launch, result_file, started_file, log_dir, output, deadline, teardown)
     except BaseException:  # Ctrl-C or an error of the caller: the nodes must not outlive it
-        stop(proc)
-        _ended(proc)
-        port.release()
+        stop(launch.proc)
+        launch.done()
         raise
 
 
-def _watch(proc, port, result_file, started_file, log_dir, output, deadline, teardown):
+def _watch(launch, result_file, started_file, log_dir, output, deadline, teardown):
+    proc = launch.proc
     while True:
         try:
             proc.wait(timeout=POLL)
-            _ended(proc)
-            port.release()
+            launch.done()
             return _end("result" if _result_written(result_file) else "ended", started_file,
                         log_dir, output)
         except subprocess.TimeoutExpired:
             pass
         if teardown is not None and _result_written(result_file):
-            teardown.append(Teardown(proc, port))
+            teardown.append(launch)
             return _end("result", started_file, log_dir, output)
         if deadline is not None and time.monotonic() > deadline:
             stop(proc)
-            _ended(proc)
-            port.release()
+            launch.done()
             return _end("timeout", started_file, log_dir, output)
 
 
