@@ -14,6 +14,7 @@
   <arg name="record_compressed" default="true" doc="record the camera as camera/image_raw/compressed (JPEG in image_transport's format, about 0.1 MB per sim second; replay.launch shows it)"/>
   <arg name="distance_angle" default="$(arg record)" doc="run the distance_angle node (its topic is for the bag's plots; the docking node measures by itself): by default only when recording"/>
   <arg name="lockstep" default="true" doc="sim time waits for the pipeline's answer to each camera frame (load-independent results)"/>
+  <arg name="lockstep_timeout" default="1.0" doc="[s] wall clock a lockstep wait for the pipeline's answer lasts at most before sim time goes on (a test of a dead node may raise it, so that sim time stands while the node's death is noticed)"/>
   <arg name="pace" default="0.0" doc="target real-time factor: 1 real time, N faster, 0 as fast as possible"/>
   <arg name="camera_noise_stddev" default="0.0" doc="gaussian pixel noise, on the 0..1 intensity scale"/>
   <arg name="camera_renderer" default="fast" doc="camera images from the fast exact renderer (fast) or pybullet's TinyRenderer (pybullet)"/>
@@ -47,6 +48,7 @@
     <arg name="start_yaw" value="$(arg start_yaw)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
+    <arg name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
     <arg name="pace" value="$(arg pace)"/>
     <arg name="camera_noise_stddev" value="$(arg camera_noise_stddev)"/>
     <arg name="camera_renderer" value="$(arg camera_renderer)"/>

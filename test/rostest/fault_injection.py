@@ -15,6 +15,8 @@ import rospy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
 
+from autocharge.ros.publishers import Publisher
+
 BIG_BUFFER = 2 ** 24  # [bytes] rospy's receive buffer for whole images
 BAD_SIZE = (320, 240)  # [px] width, height of the wrong-size images
 BAD_ENCODING = "yuv422"  # an encoding the detector does not handle
@@ -34,10 +36,8 @@ class CameraRelay:
         self.bad_infos = 0        # camera_infos still to spoil
         self.offset = 0.0         # [s] added to every stamp
         self.dropped, self.spoiled, self.spoiled_infos = [], [], []
-        self.image_pub = rospy.Publisher("camera/image_test", Image, queue_size=1,
-                                         tcp_nodelay=True)
-        self.info_pub = rospy.Publisher("camera/info_test", CameraInfo, queue_size=1,
-                                        tcp_nodelay=True)
+        self.image_pub = Publisher("camera/image_test", Image, queue_size=1, tcp_nodelay=True)
+        self.info_pub = Publisher("camera/info_test", CameraInfo, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber("camera/camera_info", CameraInfo, self.on_info, queue_size=1,
                          tcp_nodelay=True)
         rospy.Subscriber("camera/image_raw", Image, self.on_image, queue_size=1,
@@ -105,7 +105,7 @@ class ClockRelay:
         self.offset = 0.0
         self.jumped_at = None  # [s] bridge time of the first clock set back
         self.latest = None     # [s] bridge time of the latest clock
-        self.pub = rospy.Publisher("/clock", Clock, queue_size=10, tcp_nodelay=True)
+        self.pub = Publisher("/clock", Clock, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("/clock_bridge", Clock, self.on_clock, queue_size=10, tcp_nodelay=True)
 
     def on_clock(self, msg):

@@ -27,7 +27,7 @@ import actionlib
 import rosgraph
 import rospy
 import rostest
-from actionlib_msgs.msg import GoalStatus
+from actionlib_msgs.msg import GoalStatus, GoalStatusArray
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
@@ -59,6 +59,7 @@ STALL = 2.0              # [s] sim time the camera stalls
 JUMP = 5.0               # [s] the clock set back by this
 BAD_FRAMES = 4           # frames spoilt: wrong size and wrong encoding, alternately
 BAD_INFOS = 5            # camera_infos with zeros in K
+STATUS_BEATS = 3         # dock_robot/status messages at least in SETTLE (5 Hz: 5, latched: +1)
 PAD_TOL = 0.02           # [m] receiver on the pad: the simulated charger's radial tolerance
 ROBOT = package_robot()
 # the nodes of sim_docking.launch (dock_on_start false, no recording) that must stay up
@@ -302,9 +303,11 @@ class FaultTest(unittest.TestCase):
 
     # ---- scenarios ------------------------------------------------------------------------
     def scenario_detector_killed(self):
-        """tag_detector killed mid-approach: the docking node stops the robot at the next
-        frame slot (within one camera period, plus the wheels' ramp); roslaunch respawns the
-        detector and the goal ends succeeded or with a failure code."""
+        """tag_detector killed mid-approach: the docking node commands a stop at the slot of
+        the first frame the detector did not answer, or the one after it (the kill races the
+        frame in flight), and the robot stops one frame later (the lockstep's latency) plus
+        the wheels' ramp; roslaunch respawns the detector and the goal ends succeeded or with
+        a failure code."""
         at = {}
         self.start_goal(lambda: at.update(zip(("t", "rim", "mark"), self.kill("/tag_detector"))))
         stopped = self.rec.stopped_at(at["t"])
@@ -312,15 +315,16 @@ class FaultTest(unittest.TestCase):
         stops = [s for s, c in self.rec.commands_since(at["mark"])
                  if (c.linear.x, c.angular.z) == (0.0, 0.0)]
         self.assertTrue(stops, "no stop commanded")
-        bound = CAMERA_PERIOD + at["rim"] / WHEEL_ACCEL + TRUTH_STEP + CLOCK_LAG
-        report("detector_killed: stop commanded %.3f s, stopped %.3f s (sim) after the kill at "
-               "%.2f m/s rim speed, bound %.3f s" % (stops[0] - at["t"], stopped - at["t"],
-                                                     at["rim"], bound))
+        # the kill's time and the stop's arrival are this node's clock, which may lag the
+        # bridge's by CLOCK_LAG
+        command_bound = 2 * CAMERA_PERIOD + CLOCK_LAG
+        stop_bound = CAMERA_PERIOD + at["rim"] / WHEEL_ACCEL + TRUTH_STEP + CLOCK_LAG
+        report("detector_killed: stop commanded %.3f s after the kill (bound %.3f s), stopped "
+               "%.3f s (sim) after that at %.2f m/s rim speed (bound %.3f s)"
+               % (stops[0] - at["t"], command_bound, stopped - stops[0], at["rim"], stop_bound))
         self.assertGreater(at["rim"], STOP_SPEED, "not moving at the kill")
-        # the kill's time is this node's clock, which may lag the bridge's by CLOCK_LAG
-        self.assertLessEqual(stops[0] - at["t"], CAMERA_PERIOD + CLOCK_LAG + TIME_EPS,
-                             "stop commanded late")
-        self.assertLessEqual(stopped - at["t"], bound, "stopped late")
+        self.assertLessEqual(stops[0] - at["t"], command_bound + TIME_EPS, "stop commanded late")
+        self.assertLessEqual(stopped - stops[0], stop_bound + TIME_EPS, "stopped late")
         self.assert_logged("/docking", "ar_pose_marker", "lost")
         state, result = self.result()
         self.assert_ended(state, result)
@@ -374,7 +378,8 @@ class FaultTest(unittest.TestCase):
 
     def scenario_clock_jump(self):
         """Sim time set back by JUMP mid-approach (the frames' stamps alike): the goal ends
-        with failed_to_detect_dock, the robot stopped; the nodes name the jump."""
+        with failed_to_detect_dock, the robot stopped; the nodes name the jump; the action
+        server is still there for the next client."""
         def inject():
             self.camera.shift(-JUMP)
             self.clock.jump(-JUMP)
@@ -387,6 +392,15 @@ class FaultTest(unittest.TestCase):
         self.assert_logged("/tag_detector", "time jumped back")
         self.assert_stopped()
         self.assert_alive()
+        # the action server's status heartbeat (actionlib_status_frequency 5 Hz) goes on
+        beats = []
+        sub = rospy.Subscriber("dock_robot/status", GoalStatusArray,
+                               lambda m: beats.append(rospy.get_time()))
+        sleep_sim(SETTLE)
+        sub.unregister()
+        self.assertGreaterEqual(len(beats), STATUS_BEATS,
+                                "dock_robot/status stopped after the jump (%d in %.1f s)"
+                                % (len(beats), SETTLE))
 
     def scenario_bad_image(self):
         """Images of the wrong size and encoding mid-approach: named by the detector, dropped,

@@ -107,6 +107,18 @@ def camera_estimate(cmd, distance_min):
     return math.hypot(x, y), math.atan2(y, x), cmd.heading_error
 
 
+def resettable_status_timer(action_server):
+    """actionlib's status timer, made to survive the clock going back (a bag replayed again, a
+    simulation reset): its own timer has no ``reset`` and its thread ends in
+    ROSTimeMovedBackwardsException, after which no new client sees the server (a client waits
+    for a status message)."""
+    timer = action_server.status_timer
+    if timer is not None:
+        timer.shutdown()
+        action_server.status_timer = rospy.Timer(timer._period, action_server.publish_status_async,
+                                                 reset=True)
+
+
 class DockingNode:
     def __init__(self):
         own = (DockingNodeConfig, DockingConfig, ThesisTaskConfig, UndockingConfig)
@@ -158,8 +170,9 @@ class DockingNode:
         # ROSTimeMovedBackwardsException in its sleep); on_timer names the jump
         self.timer = rospy.Timer(rospy.Duration(1.0 / WATCHDOG_RATE), self.on_timer, reset=True)
         threading.Thread(target=self.watch_source, name="frame_source", daemon=True).start()
-        self.dock_server.start()
-        self.undock_server.start()
+        for server in self.servers:
+            server.start()
+            resettable_status_timer(server.action_server)
 
     def _server(self, name, action, execute):
         server = actionlib.SimpleActionServer(name, action, execute_cb=execute, auto_start=False)
