@@ -46,7 +46,7 @@
   <exec_depend>python3-pybullet-pip</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <!-- python3-opencv is Debian 12's OpenCV 4.6, without cv2.aruco.ArucoDetector:
-       autocharge.tag_image takes cv2.aruco's older API there (make setup's venv pins
+       autocharge.perception.tag_image takes cv2.aruco's older API there (make setup's venv pins
        opencv-python-headless, on the newer one) -->
   <!-- the firmware (make firmware, make upload). Not declared, having no rosdep key that
        resolves on Debian 12: arduino-core-avr (the Arduino core; rosdep's arduino-core is a

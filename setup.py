@@ -2,5 +2,7 @@
 from setuptools import setup
 from catkin_pkg.python_setup import generate_distutils_setup
 
-setup(**generate_distutils_setup(packages=["autocharge", "autocharge.ros", "autocharge.sim", "autocharge.rosserial"],
-                                 package_dir={"": "src"}))
+PACKAGES = ["autocharge"] + ["autocharge." + p for p in (
+    "analysis", "base", "bench", "docking", "perception", "ros", "rosserial", "sim", "testing")]
+
+setup(**generate_distutils_setup(packages=PACKAGES, package_dir={"": "src"}))

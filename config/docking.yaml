@@ -31,7 +31,7 @@ max_twist2: 0.3
 # tag are answered by holding the last command until then). Default 1.0.
 tag_timeout: 1.0
 
-# --- the docking action around the thesis's algorithm (autocharge.thesis_docking) ---
+# --- the docking action around the thesis's algorithm (autocharge.docking.thesis) ---
 # [s] no tag this long (waiting, or tag_lost: the thesis does not search): failed_to_detect_dock.
 # Default 5.0.
 detect_timeout: 5.0
@@ -41,8 +41,8 @@ wait_charge_timeout: 5.0
 time_limit: 120.0
 
 # --- the node ---
-# which controller docks: "thesis" (the keys above, autocharge.docking) or "smooth" (the keys
-# of config/docking_smooth.yaml under smooth/, autocharge.smooth_docking). The launch files'
+# which controller docks: "thesis" (the keys above, autocharge.docking.two_phase) or "smooth" (the keys
+# of config/docking_smooth.yaml under smooth/, autocharge.docking.smooth). The launch files'
 # `controller` arg sets it; smooth charges from the whole envelope (README's benchmark).
 # Default smooth.
 controller: smooth

@@ -1,4 +1,4 @@
-# docking node, `controller: smooth` (autocharge.smooth_docking; docs/docking_controller.md):
+# docking node, `controller: smooth` (autocharge.docking.smooth; docs/docking_controller.md):
 # the smooth control law of Park and Kuipers 2011 to the docking pose, a staging pose on the
 # tag's perpendicular line, the station pose filtered in odom, retries and typed failures.
 # Keys are the fields of SmoothDockingConfig, loaded under the docking node's smooth/ namespace.

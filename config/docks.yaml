@@ -1,4 +1,4 @@
-# The dock database: every charging station's identity and geometry (autocharge.docks). The one
+# The dock database: every charging station's identity and geometry (autocharge.docking.database). The one
 # source of station geometry for the simulation, the docking node, the monitor, the benchmark
 # and the plots. Each key under `docks` is a dock id, also the name of its station frame (on the
 # floor below the tag centre, x out of the tag's face, z up). Units SI; defaults in brackets.

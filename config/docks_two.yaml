@@ -1,5 +1,5 @@
 # Two charging stations on the same wall, 1 m apart (for the two-station demo and rostest).
-# Keys as config/docks.yaml (autocharge.docks); units SI.
+# Keys as config/docks.yaml (autocharge.docking.database); units SI.
 docks:
   station:
     # marker id of the station's tag [0]

@@ -101,7 +101,7 @@ seed: 0
 camera_frame: camera_link_optical
 
 # --- stations and charging ---
-# dock database (autocharge.docks): every station, its tag and its charging pad; a static tf
+# dock database (autocharge.docking.database): every station, its tag and its charging pad; a static tf
 # world -> <dock id> each. Set by the launch (config/docks.yaml); "" = one default station.
 docks_file: ""
 # [Hz] battery_state and ground_truth/charging, sim time. Default 2.0.

@@ -8,8 +8,8 @@
 #   phase2   : |angle| <= max_angle, straight in with the orientation kept in tolerance
 #   docked   : distance < d_min, stopped at the docking point
 #   tag_lost : tag not seen for tag_timeout, stopped
-# the smooth controller's (autocharge.smooth_docking): searching, staging, approach, retry,
-# docked; the undocking's (autocharge.undocking): initial_perception, undocking,
+# the smooth controller's (autocharge.docking.smooth): searching, staging, approach, retry,
+# docked; the undocking's (autocharge.docking.undocking): initial_perception, undocking,
 # waiting_for_charge_end, undocked; both: waiting_for_charge, charging, failed. The final one
 # (docked, charging, undocked, failed) stays while no new goal runs; idle: before any goal and
 # after a cancel.

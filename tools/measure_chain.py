@@ -42,8 +42,7 @@ from rosgraph_msgs.msg import Log
 
 from autocharge.robot_model import package_robot
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import chain_harness as harness  # noqa: E402
+from autocharge.testing import chain_harness as harness
 
 RIGHT_GAIN = "0.9"        # [-] the bench's right motor 10 % weaker than the left
 # (supply [V], dead-band feed-forward [PWM]): the bench's dead band is 194.7 PWM at 4.8 V and

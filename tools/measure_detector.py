@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Measures autocharge.detection.TagDetector on independent test images
-(autocharge.synthetic: a printed 36h11 tag, 0.15 m, 640x480, 60 deg, 0.3-3.5 m, yaw up to 60
+"""Measures autocharge.perception.detector.TagDetector on independent test images
+(autocharge.testing.synthetic: a printed 36h11 tag, 0.15 m, 640x480, 60 deg, 0.3-3.5 m, yaw up to 60
 deg, clean / noise / blur, a quarter of them at the image border) and prints the figures of
 issue 9's bars; it asserts nothing (test/unit/test_detector_images.py does).
 
@@ -16,8 +16,8 @@ import time
 import cv2
 import numpy as np
 
-from autocharge import synthetic
-from autocharge.detection import DetectorConfig, TagDetector
+from autocharge.testing import synthetic
+from autocharge.perception.detector import DetectorConfig, TagDetector
 
 
 def main():

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Runs the smooth docking controller (autocharge.smooth_docking) in the kinematic closed loop
-(autocharge.sim.kinematic) from seeded starts over the issue-8 envelope and prints success and
+"""Runs the smooth docking controller (autocharge.docking.smooth) in the kinematic closed loop
+(autocharge.bench.kinematic_loop) from seeded starts over the issue-8 envelope and prints success and
 error statistics; it asserts nothing (test/unit/test_smooth_docking.py does).
 
 Envelope: camera 0.6-3.5 m from the tag, up to 25 deg off its perpendicular line, the tag
@@ -22,10 +22,10 @@ import time
 
 import numpy as np
 
-from autocharge.benchmark import wilson_interval
-from autocharge.docking import DockingConfig
-from autocharge.sim.kinematic import KinematicConfig, ThesisLoop, run_docking, sample_starts
-from autocharge.smooth_docking import DOCKED, SmoothDockingConfig, SmoothDockingController
+from autocharge.bench.envelope import wilson_interval
+from autocharge.docking.two_phase import DockingConfig
+from autocharge.bench.kinematic_loop import KinematicConfig, ThesisLoop, run_docking, sample_starts
+from autocharge.docking.smooth import DOCKED, SmoothDockingConfig, SmoothDockingController
 
 
 def overrides(pairs, cls):
@@ -52,7 +52,7 @@ def main():
     ap.add_argument("--n", type=int, default=300, help="number of starts")
     ap.add_argument("--seed", type=int, default=1, help="seed of the starts (and of the noise)")
     ap.add_argument("--controller", choices=("smooth", "thesis"), default="smooth",
-                    help="smooth (autocharge.smooth_docking) or thesis (autocharge.docking)")
+                    help="smooth (autocharge.docking.smooth) or thesis (autocharge.docking.two_phase)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="a parameter of the controller's config (SmoothDockingConfig or "
                          "DockingConfig)")

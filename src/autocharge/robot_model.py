@@ -11,7 +11,7 @@ origin of base_link above the root ``base_footprint``.
 Station (urdf/station.urdf, frames in its root ``station``: on the floor below the tag centre,
 x out of the tag's face, z up): the tag mount is the origin of the ``tag`` link; body and wall
 the floor-plane extents of ``station_body``'s and ``wall``'s collision boxes. Where a station stands, which tag it
-carries and where its charging pad lies is the dock database's (autocharge.docks).
+carries and where its charging pad lies is the dock database's (autocharge.docking.database).
 
 The ROS nodes parse the ``robot_description`` parameter's text (autocharge.ros.params
 robot_model()); the core's defaults come from the package's own files (``package_robot()``).

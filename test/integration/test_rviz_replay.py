@@ -18,9 +18,9 @@ import rosgraph
 import yaml
 from Xlib import X, display
 
-from autocharge.image_codec import decompress
-from autocharge.masterport import MasterPort
-from autocharge.simrun import launch_docking
+from autocharge.perception.codec import decompress
+from autocharge.bench.masterport import MasterPort
+from autocharge.bench.launch import launch_docking
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RVIZ_CONFIG = os.path.join(ROOT, "rviz", "docking.rviz")

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """rostest: the tag_detector node scored on a bag of independent test images.
 
-The test writes COUNT images of autocharge.synthetic (a printed 36h11 tag at a known pose,
+The test writes COUNT images of autocharge.testing.synthetic (a printed 36h11 tag at a known pose,
 0.3-3.5 m, yaw up to 60 deg, a quarter at the image border, clean / noise / blur) into a bag in
 a temporary directory, one frame every FRAME_SPACING seconds of bag time (longer than the
 detector's max_track_age: the images are unrelated, so no frame may serve as the next one's
@@ -28,7 +28,7 @@ import rostest
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from sensor_msgs.msg import CameraInfo
 
-from autocharge import synthetic
+from autocharge.testing import synthetic
 from autocharge.msg import AlvarMarkers
 from autocharge.ros.conversions import numpy_to_image, pose_to_matrix, sec_to_stamp
 

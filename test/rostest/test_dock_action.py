@@ -23,7 +23,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Image
 from std_msgs.msg import Bool
 
-from autocharge.docks import load_docks
+from autocharge.docking.database import load_docks
 from autocharge.geometry import yaw_from_quaternion
 from autocharge.robot_model import package_robot
 from autocharge.msg import (DockAction, DockFeedback, DockGoal, DockResult, UndockAction,

@@ -33,7 +33,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import JointState
 
-from autocharge.docks import load_docks
+from autocharge.docking.database import load_docks
 from autocharge.geometry import yaw_from_quaternion
 from autocharge.msg import AlvarMarkers, DockAction, DockGoal, DockResult
 from autocharge.robot_model import package_robot

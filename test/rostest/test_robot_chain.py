@@ -2,7 +2,7 @@
 """rostest: the robot chain on the simavr bench, with a real roscore and no mocks.
 
 The firmware ELF runs unchanged on base_bench; its pty reaches the real serial bridge through a
-proxy pty (tools/chain_harness.py) that counts the frames passing each way and injects faults;
+proxy pty (autocharge.testing.chain_harness) that counts the frames passing each way and injects faults;
 the .test file's launch (includes/robot_chain.launch.xml) adds the real odometry and
 motor_controller with the robot's configs. The test publishes cmd_vel and judges the bench's
 true wheel speeds (its STATE lines), odometry's wheel_speeds and odom, the frames the proxy saw
@@ -39,8 +39,7 @@ from rosgraph_msgs.msg import Log
 
 from autocharge.robot_model import package_robot
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
-import chain_harness as harness  # noqa: E402
+from autocharge.testing import chain_harness as harness
 
 BENCH_OPTIONS = ["--supply", "7.4", "--right-gain", "0.9"]
 STEP_SPEED = 0.05         # [m/s] cmd_vel step; reachable: 1.54 of 16.3 rad/s at 7.4 V

@@ -7,8 +7,9 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from autocharge import geometry as g, tag_image
-from autocharge.docks import Dock
+from autocharge import geometry as g
+from autocharge.perception import tag_image
+from autocharge.docking.database import Dock
 from autocharge.robot_model import package_robot
 from autocharge.sim.world import camera_matrix
 

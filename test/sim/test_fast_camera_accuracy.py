@@ -1,6 +1,6 @@
 """The fast renderer's frames are as good as an ideal camera allows: the project's detector reads
 the same range from them as from an independent rendering of the same tag at the same pose (an
-exact homography, supersampled 8x8 and box-filtered: autocharge.synthetic), pasted over the
+exact homography, supersampled 8x8 and box-filtered: autocharge.testing.synthetic), pasted over the
 frame so that everything around the tag is identical. Ground truth comes from the world's link
 poses."""
 import math
@@ -9,9 +9,10 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from autocharge import geometry as g, synthetic
-from autocharge.detection import TagDetector
-from autocharge.docks import Dock
+from autocharge import geometry as g
+from autocharge.testing import synthetic
+from autocharge.perception.detector import TagDetector
+from autocharge.docking.database import Dock
 from autocharge.robot_model import package_robot
 
 RANGE_AGREEMENT = 0.002   # [-] |range(fast) - range(reference)| / true range (issue bar 0.2 %)

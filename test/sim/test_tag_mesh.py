@@ -5,7 +5,7 @@ import cv2
 import numpy as np
 import pytest
 
-from autocharge import tag_image
+from autocharge.perception import tag_image
 from autocharge.sim.tag_mesh import mesh_name, write_tag_mesh
 from sim_helpers import URDF_DIR
 

@@ -7,8 +7,9 @@ import pytest
 from rosbags.rosbag1 import Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from autocharge import bagplot, geometry
-from autocharge.docks import Dock
+from autocharge import geometry
+from autocharge.analysis import bagplot
+from autocharge.docking.database import Dock
 
 POSITION_TOL = 1e-6  # [m] float64 through the bag and back, plus one rigid-transform chain
 ANGLE_TOL = 1e-9     # [rad]

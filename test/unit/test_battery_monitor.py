@@ -1,11 +1,11 @@
-"""autocharge.battery_monitor: percentage, charger detection and bad input, expectations by hand
+"""autocharge.base.battery: percentage, charger detection and bad input, expectations by hand
 (defaults: 6.6 V empty, 8.4 V full, 0.2 V charger rise, 0.1 V threshold, 10 s window, 3 s stale)."""
 import math
 from pathlib import Path
 
 import pytest
 
-from autocharge.battery_monitor import (CHARGING, DISCHARGING, FULL, UNKNOWN, BatteryMonitor,
+from autocharge.base.battery import (CHARGING, DISCHARGING, FULL, UNKNOWN, BatteryMonitor,
                                         BatteryMonitorConfig)
 from autocharge.config import ConfigError
 
@@ -49,7 +49,7 @@ def test_slow_rise_spread_over_more_than_the_window_is_not_charging():
 
 
 def test_long_charge_stays_charging_until_the_charger_leaves():
-    # charging.py's pad: +0.2 V, then 0.005/s of 1.8 V = 9 mV/s for 60 s, then the step back
+    # the simulated charger's pad (autocharge.sim.charger): +0.2 V, then 0.005/s of 1.8 V = 9 mV/s for 60 s, then the step back
     m = BatteryMonitor(BatteryMonitorConfig())
     feed(m, [7.5] * 5)
     charge = [7.7 + 0.009 * i for i in range(61)]
@@ -105,7 +105,7 @@ def test_bad_config_is_rejected(kwargs):
 
 def test_yaml_defaults_match_the_node_config_and_the_simulated_battery():
     import yaml
-    from autocharge.charging import BatteryConfig
+    from autocharge.sim.charger import BatteryConfig
     from autocharge.ros.battery_monitor_node import BatteryMonitorNodeConfig
     values = yaml.safe_load((REPO / "config" / "battery_monitor.yaml").read_text())
     default = BatteryMonitorNodeConfig()
@@ -120,7 +120,7 @@ def test_yaml_defaults_match_the_node_config_and_the_simulated_battery():
 def test_battery_state_message():
     from sensor_msgs.msg import BatteryState
     from autocharge.ros.battery_monitor_node import to_msg
-    from autocharge.battery_monitor import BatteryReading
+    from autocharge.base.battery import BatteryReading
     import rospy
     msg = to_msg(BatteryReading(CHARGING, 7.7, 0.5), rospy.Time(12, 5))
     assert msg.power_supply_status == BatteryState.POWER_SUPPLY_STATUS_CHARGING

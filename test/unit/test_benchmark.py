@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from autocharge import benchmark as bm
-from autocharge.docks import package_docks
+from autocharge.bench import envelope as bm
+from autocharge.docking.database import package_docks
 from autocharge.geometry import Pose2D
 
 TOL = 1e-9

@@ -11,9 +11,9 @@ import cv2
 import numpy as np
 import pytest
 
-from autocharge import tag_image
+from autocharge.perception import tag_image
 from autocharge.config import ConfigError
-from autocharge.detection import DetectionInputError, DetectorConfig, TagDetector
+from autocharge.perception.detector import DetectionInputError, DetectorConfig, TagDetector
 
 WIDTH, HEIGHT = 640, 480                     # [px]
 FX = 554.26                                  # [px] 60 deg horizontal FOV at 640 px

@@ -1,4 +1,4 @@
-"""TagDetector on independent test images (autocharge.synthetic: a printed 36h11 tag at a known
+"""TagDetector on independent test images (autocharge.testing.synthetic: a printed 36h11 tag at a known
 pose, exact homography, anti-aliased), scored against issue 9's bars, plus what each part of
 the detector adds: the border setting, the edge-line corners, tracking, the covariance.
 
@@ -12,8 +12,9 @@ import cv2
 import numpy as np
 import pytest
 
-from autocharge import synthetic, tag_image
-from autocharge.detection import DetectorConfig, TagDetector, rotation_angle
+from autocharge.testing import synthetic
+from autocharge.perception import tag_image
+from autocharge.perception.detector import DetectorConfig, TagDetector, rotation_angle
 from autocharge.ros.detector_node import rotate_covariance
 
 K = synthetic.camera_matrix()

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from autocharge.config import ConfigError
-from autocharge.docking import (DOCKED, PHASE1, PHASE2, TAG_LOST, WAITING, DockingConfig,
+from autocharge.docking.two_phase import (DOCKED, PHASE1, PHASE2, TAG_LOST, WAITING, DockingConfig,
                                 DockingController)
 
 TOL = 1e-9  # [-] exact arithmetic, only rounding

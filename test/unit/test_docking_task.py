@@ -1,7 +1,7 @@
-"""The docking action's core: the dock interface (autocharge.dock_interface), the thesis
-controller behind the action's interface (autocharge.thesis_docking), the undocking
-(autocharge.undocking), goals into tasks and the one-answer-per-frame runner
-(autocharge.docking_task), against hand-computed values."""
+"""The docking action's core: the dock interface (autocharge.docking.dock), the thesis
+controller behind the action's interface (autocharge.docking.thesis), the undocking
+(autocharge.docking.undocking), goals into tasks and the one-answer-per-frame runner
+(autocharge.docking.server), against hand-computed values."""
 import math
 import pathlib
 
@@ -9,19 +9,20 @@ import numpy as np
 import pytest
 import yaml
 
-from autocharge import docking as thesis
-from autocharge import smooth_docking as sd
-from autocharge import undocking as ud
-from autocharge.dock_interface import CameraTagDock, ChargingSignal, TagObservation
-from autocharge.docking import DockingConfig
-from autocharge.docking_task import (IDLE, DockingRunner, DockingTasks, DockNotInDatabase,
+from autocharge.docking import two_phase as thesis
+from autocharge.docking import smooth as sd
+from autocharge.docking import undocking as ud
+from autocharge.docking.dock import CameraTagDock, ChargingSignal, TagObservation
+from autocharge.docking.two_phase import DockingConfig
+from autocharge.docking.server import (IDLE, DockingRunner, DockingTasks, DockNotInDatabase,
                                      feedback_state)
-from autocharge.docks import Dock, load_docks
-from autocharge.extraction import DistanceAngle, ExtractionConfig
+from autocharge.docking.database import Dock, load_docks
+from autocharge.docking.measurement import DistanceAngle, ExtractionConfig
 from autocharge.geometry import Pose2D, wrap_angle
-from autocharge.smooth_docking import SmoothDockingConfig, TagMeasurement
-from autocharge.thesis_docking import ThesisDocking, ThesisTaskConfig
-from autocharge.undocking import Undocking, UndockingConfig
+from autocharge.docking.smooth import SmoothDockingConfig
+from autocharge.docking.types import TagMeasurement
+from autocharge.docking.thesis import ThesisDocking, ThesisTaskConfig
+from autocharge.docking.undocking import Undocking, UndockingConfig
 
 TOL = 1e-6  # [-] hand arithmetic to six digits
 STATION = Dock()  # the default dock: tag 0, distance_min 0.25 m, staging 1.0 m
@@ -246,7 +247,7 @@ def test_undock_goal_finds_its_dock():
 
 
 def docked_outcome():
-    from autocharge.docking_task import Outcome
+    from autocharge.docking.server import Outcome
     return Outcome(True, "none", 0, "docked")
 
 

@@ -4,7 +4,7 @@ import math
 import pytest
 
 from autocharge.config import ConfigError
-from autocharge.docks import parse_docks
+from autocharge.docking.database import parse_docks
 from autocharge.robot_model import RobotModel
 
 TOL = 1e-12  # [m]

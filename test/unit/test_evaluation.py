@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from autocharge.evaluation import (CHARGED, CONTACT, DOCKED_NOT_CHARGING, LEFT_ENVELOPE,
+from autocharge.sim.judge import (CHARGED, CONTACT, DOCKED_NOT_CHARGING, LEFT_ENVELOPE,
                                    TAG_LOST, TIME_LIMIT, DockEvaluator, EvaluationConfig,
                                    summary_line)
 

@@ -10,7 +10,7 @@ import pytest
 
 from autocharge import geometry as g
 from autocharge.config import ConfigError
-from autocharge.extraction import (DistanceAngleExtractor, ExtractionConfig, InvalidPose,
+from autocharge.docking.measurement import (DistanceAngleExtractor, ExtractionConfig, InvalidPose,
                                    tag_orientation)
 
 TOL = 1e-9  # [m] / [rad]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from autocharge.config import ConfigError
-from autocharge.image_codec import ImageCodecConfig, ImageCodecError, compress, decompress
+from autocharge.perception.codec import ImageCodecConfig, ImageCodecError, compress, decompress
 
 JPEG_MAGIC = b"\xff\xd8\xff"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -14,8 +14,8 @@ import cv2
 import numpy as np
 import pytest
 
-from autocharge import tag_image
-from autocharge.detection import TagDetector, DetectorConfig
+from autocharge.perception import tag_image
+from autocharge.perception.detector import TagDetector, DetectorConfig
 
 SCRIPT = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "make_tag")
 SIZE = 0.12                   # [m] black square asked for

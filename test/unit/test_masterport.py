@@ -1,4 +1,4 @@
-"""Master ports (autocharge.masterport): below the kernel's ephemeral range, never handed to two
+"""Master ports (autocharge.bench.masterport): below the kernel's ephemeral range, never handed to two
 holders at once, across processes, and never one some program listens on (no roscore)."""
 import random
 import socket
@@ -7,8 +7,8 @@ import sys
 
 import pytest
 
-from autocharge import masterport
-from autocharge.masterport import MasterPort, port_range
+from autocharge.bench import masterport
+from autocharge.bench.masterport import MasterPort, port_range
 
 SEED = 7  # the same shuffle in every holder: without the lock they would all pick one port
 
@@ -39,7 +39,7 @@ def test_a_held_port_is_not_handed_out_again(tmp_path):
 
 
 def test_the_lock_holds_across_processes(tmp_path):
-    code = ("import random, sys; from autocharge.masterport import MasterPort; "
+    code = ("import random, sys; from autocharge.bench.masterport import MasterPort; "
             "print(MasterPort(sys.argv[1], random.Random(%d)).port)" % SEED)
     with MasterPort(str(tmp_path), random.Random(SEED)) as mine:
         other = subprocess.run([sys.executable, "-c", code, str(tmp_path)], check=True,

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from autocharge.config import ConfigError
-from autocharge.odometry import (SPEED_FIRST, SPEED_GAP, SPEED_OK, SPEED_TIME_JUMP, Odometry,
+from autocharge.base.odometry import (SPEED_FIRST, SPEED_GAP, SPEED_OK, SPEED_TIME_JUMP, Odometry,
                                  OdometryConfig, OdometryInputError)
 from autocharge.robot_model import package_robot
 

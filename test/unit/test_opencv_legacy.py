@@ -1,6 +1,6 @@
 """The tag code on Debian 12's own OpenCV (python3-opencv 4.6, the rosdep key's), which lacks
 cv2.aruco.ArucoDetector and generateImageMarker: detection and tag pictures go through
-cv2.aruco's older API there (autocharge.tag_image). Run with /usr/bin/python3 outside the venv,
+cv2.aruco's older API there (autocharge.perception.tag_image). Run with /usr/bin/python3 outside the venv,
 whose pinned opencv-python-headless is 4.7 or later."""
 import json
 import os
@@ -9,7 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from autocharge import tag_image
+from autocharge.perception import tag_image
 
 DEBIAN_PYTHON = "/usr/bin/python3"
 SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "src")
@@ -21,8 +21,9 @@ SCRIPT = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import cv2, numpy as np
-from autocharge import synthetic, tag_image
-from autocharge.detection import TagDetector
+from autocharge.testing import synthetic
+from autocharge.perception import tag_image
+from autocharge.perception.detector import TagDetector
 K = synthetic.camera_matrix()
 out = {"version": cv2.__version__, "modern": hasattr(cv2.aruco, "ArucoDetector"),
        "bitmap": tag_image.tag_bitmap(cell_px=4)[0].tolist(), "poses": []}

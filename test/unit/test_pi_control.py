@@ -8,8 +8,8 @@ import pytest
 import yaml
 
 from autocharge.config import ConfigError
-from autocharge.odometry import Odometry, OdometryConfig
-from autocharge.pi_control import PiConfig, PiController, WheelSpeedController
+from autocharge.base.odometry import Odometry, OdometryConfig
+from autocharge.base.wheel_control import PiConfig, PiController, WheelSpeedController
 from autocharge.robot_model import package_robot
 
 DT = 0.1            # [s] control period (the firmware's 10 Hz encoder messages)

@@ -1,12 +1,12 @@
-"""The station pose filter (autocharge.pose_filter) against hand-computed values."""
+"""The station pose filter (autocharge.docking.station_filter) against hand-computed values."""
 import math
 
 import pytest
 
 from autocharge.config import ConfigError
-from autocharge.extraction import DistanceAngle
+from autocharge.docking.measurement import DistanceAngle
 from autocharge.geometry import Pose2D
-from autocharge.pose_filter import (PoseFilterConfig, StationPoseFilter, base_in_station,
+from autocharge.docking.station_filter import (PoseFilterConfig, StationPoseFilter, base_in_station,
                                     camera_in_station, station_in_odom)
 
 TOL = 1e-9          # [m, rad] exact arithmetic, only rounding

@@ -125,12 +125,12 @@ def test_no_yaml_repeats_the_urdf(path):
 
 
 def test_the_code_defaults_are_the_urdfs():
-    from autocharge.benchmark import Envelope
-    from autocharge.docks import Dock
-    from autocharge.odometry import OdometryConfig
-    from autocharge.pi_control import WheelSpeedConfig
-    from autocharge.sim.kinematic import FOOTPRINT, KinematicConfig
-    from autocharge.smooth_docking import SmoothDockingConfig
+    from autocharge.bench.envelope import Envelope
+    from autocharge.docking.database import Dock
+    from autocharge.base.odometry import OdometryConfig
+    from autocharge.base.wheel_control import WheelSpeedConfig
+    from autocharge.bench.kinematic_loop import FOOTPRINT, KinematicConfig
+    from autocharge.docking.smooth import SmoothDockingConfig
     r = rm.package_robot()
     for cfg in (OdometryConfig(), WheelSpeedConfig()):
         assert (cfg.wheel_radius, cfg.wheel_separation) == (r.wheel_radius, r.wheel_separation)
@@ -143,7 +143,7 @@ def test_the_code_defaults_are_the_urdfs():
 
 def test_the_default_dock_is_the_databases():
     # the fallback station of a run without a database file is config/docks.yaml's
-    from autocharge.docks import Dock, package_docks
+    from autocharge.docking.database import Dock, package_docks
     listed = package_docks()["station"]
     default = Dock()
     for f in dataclasses.fields(Dock):
@@ -152,7 +152,7 @@ def test_the_default_dock_is_the_databases():
 
 def test_the_detector_launch_tag_size_is_the_databases():
     # ar_track_alvar's marker_size [cm] of the launch against the dock database's tag_size [m]
-    from autocharge.docks import package_docks
+    from autocharge.docking.database import package_docks
     text = (REPO / "launch" / "includes" / "docking_stack.launch.xml").read_text()
     size_cm = float(re.search(r'<arg name="marker_size" default="([0-9.]+)"', text).group(1))
     for dock in package_docks().values():
@@ -162,7 +162,7 @@ def test_the_detector_launch_tag_size_is_the_databases():
 def test_the_urdf_numbers_appear_in_no_module():
     # the numbers of the wheels (radius, diameter, separation), the camera mount and the
     # receiver appear as number literals (comments and docstrings aside) nowhere in the package's
-    # Python but as the dock database's default station (docks.py: x = -0.04)
+    # Python but as the dock database's default station (autocharge.docking.database: x = -0.04)
     numbers = {"0.0325", "0.065", "0.14", "0.04", "0.09", "0.0875", "0.0175"}
     found = []
     for path in sorted(list((REPO / "src" / "autocharge").rglob("*.py"))
@@ -171,4 +171,4 @@ def test_the_urdf_numbers_appear_in_no_module():
             for tok in tokenize.tokenize(f.readline):
                 if tok.type == tokenize.NUMBER and tok.string in numbers:
                     found.append((str(path.relative_to(REPO)), tok.line.split("#")[0].strip()))
-    assert found == [("src/autocharge/docks.py", "x: float = -0.04")]
+    assert found == [("src/autocharge/docking/database.py", "x: float = -0.04")]

@@ -8,7 +8,7 @@ import time
 import pytest
 
 from autocharge.rosserial import codec, messages
-from autocharge.rosserial.link import BridgeConfig, LinkError, SerialLink
+from autocharge.rosserial.link import SerialBridgeConfig, LinkError, SerialLink
 from autocharge.rosserial.messages import (LOG_DEBUG, LOG_ERROR, LOG_FATAL, LOG_INFO, LOG_WARN,
                                            TopicInfo)
 from autocharge.rosserial.session import (LOST_SYNC_MESSAGE, NO_SYNC_MESSAGE, SendError, Session,
@@ -320,12 +320,12 @@ def test_restart_forgets_partial_frame(session, ros, written):
 
 # -- config ----------------------------------------------------------------------------------
 def test_config_defaults_and_checks():
-    c = BridgeConfig()
+    c = SerialBridgeConfig()
     assert (c.port, c.baud, c.sync_timeout, c.max_payload) == ("/dev/ttyUSB0", 57600, 15.0, 1024)
     for bad in [dict(baud=0), dict(sync_timeout=0.0), dict(reconnect_interval=float("nan")),
                 dict(max_payload=70000), dict(port=""), dict(frame_timeout=-1.0)]:
         with pytest.raises(ConfigError):
-            BridgeConfig(**bad)
+            SerialBridgeConfig(**bad)
 
 
 # -- over a real pty pair --------------------------------------------------------------------

@@ -1,6 +1,6 @@
 """simrun's reading of a run's logs (no roscore): the cause of a broken launch, and what a run
 that ended as designed must not leave behind."""
-from autocharge.simrun import find_cause, log_problems
+from autocharge.bench.launch import find_cause, log_problems
 
 ROSLAUNCH_LOG = """\
 [roslaunch][INFO] 2026-01-01 10:00:00,000: [docking-7] sending SIGINT to pgid [1]

@@ -1,4 +1,4 @@
-"""The smooth docking controller (autocharge.smooth_docking): the control law and the field-of-view
+"""The smooth docking controller (autocharge.docking.smooth): the control law and the field-of-view
 clamp against hand-computed values, and the state machine driven with synthetic inputs."""
 import math
 import pathlib
@@ -7,13 +7,14 @@ import pytest
 import yaml
 
 from autocharge.config import ConfigError
-from autocharge.docks import load_docks
-from autocharge.extraction import DistanceAngle
+from autocharge.docking.database import load_docks
+from autocharge.docking.measurement import DistanceAngle
 from autocharge.geometry import Pose2D, compose
-from autocharge.pose_filter import base_in_station
+from autocharge.docking.station_filter import base_in_station
 from autocharge.robot_model import package_robot
-from autocharge import smooth_docking as sd
-from autocharge.tag_image import physical_size
+from autocharge.docking import smooth as sd
+from autocharge.docking.types import TagMeasurement
+from autocharge.perception.tag_image import physical_size
 
 TOL = 1e-6  # [-] hand arithmetic to six digits
 
@@ -131,13 +132,13 @@ def odom_for(station_pose):
 
 def seen_three_times(c):
     for k in range(3):
-        cmd = c.update(0.1 * k, sd.TagMeasurement(0.1 * k, ON_LINE, ORIGIN), ORIGIN)
+        cmd = c.update(0.1 * k, TagMeasurement(0.1 * k, ON_LINE, ORIGIN), ORIGIN)
     return cmd
 
 
 def test_three_measurements_then_a_direct_approach():
     c = sd.SmoothDockingController()
-    cmd = c.update(0.0, sd.TagMeasurement(0.0, ON_LINE, ORIGIN), ORIGIN)
+    cmd = c.update(0.0, TagMeasurement(0.0, ON_LINE, ORIGIN), ORIGIN)
     assert cmd.state == sd.SEARCHING and (cmd.linear, cmd.angular) == (0.0, 0.0)
     cmd = seen_three_times(sd.SmoothDockingController())
     assert cmd.state == sd.APPROACH
@@ -224,7 +225,7 @@ def test_tag_unseen_while_it_should_be_in_view_fails():
 def test_time_limit_is_a_timeout():
     c = sd.SmoothDockingController(sd.SmoothDockingConfig(time_limit=10.0))
     seen_three_times(c)
-    m = sd.TagMeasurement(10.1, ON_LINE, ORIGIN)
+    m = TagMeasurement(10.1, ON_LINE, ORIGIN)
     cmd = c.update(10.3, m, ORIGIN)
     assert cmd.state == sd.FAILED and isinstance(cmd.error, sd.DockingTimeout)
     assert cmd.error.code == "timeout" and (cmd.linear, cmd.angular) == (0.0, 0.0)
@@ -236,7 +237,7 @@ def test_bad_input():
         c.update(0.0, None, Pose2D(float("nan"), 0.0, 0.0))
     with pytest.raises(ValueError):
         c.update(float("inf"), None, ORIGIN)
-    cmd = c.update(0.0, sd.TagMeasurement(0.0, DistanceAngle(float("nan"), 0.0, 0.0), ORIGIN), ORIGIN)
+    cmd = c.update(0.0, TagMeasurement(0.0, DistanceAngle(float("nan"), 0.0, 0.0), ORIGIN), ORIGIN)
     assert cmd.state == sd.SEARCHING and c.rejected == 1 and c.filter.pose is None
 
 

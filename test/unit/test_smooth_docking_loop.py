@@ -1,4 +1,4 @@
-"""The smooth docking controller in the kinematic closed loop (autocharge.sim.kinematic): it docks
+"""The smooth docking controller in the kinematic closed loop (autocharge.bench.kinematic_loop): it docks
 from representative starts of the issue-8 envelope (camera 0.6-3.5 m from the tag, up to 25 deg
 off its perpendicular line, the tag in view with a 10 deg margin), where the thesis controller
 fails near and off the line; and it fails with the right typed error when it must."""
@@ -6,9 +6,9 @@ import math
 
 import pytest
 
-from autocharge import smooth_docking as sd
+from autocharge.docking import smooth as sd
 from autocharge.geometry import Pose2D, wrap_angle
-from autocharge.sim.kinematic import (KinematicConfig, KinematicWorld, ThesisLoop, run_docking,
+from autocharge.bench.kinematic_loop import (KinematicConfig, KinematicWorld, ThesisLoop, run_docking,
                                       sample_starts, start_pose)
 
 LATERAL_TOLERANCE = 0.005              # [m] camera off the perpendicular line at the end

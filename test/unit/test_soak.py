@@ -1,10 +1,10 @@
-"""The soak's bookkeeping (autocharge.soak): /proc figures, growth against the bars, ERROR lines
+"""The soak's bookkeeping (autocharge.bench.soak): /proc figures, growth against the bars, ERROR lines
 in logs of each format ROS 1 writes, and the summary."""
 import os
 
 import pytest
 
-from autocharge import soak
+from autocharge.bench import soak
 
 
 def node(pid, rss, fds, threads):

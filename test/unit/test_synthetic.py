@@ -1,11 +1,12 @@
-"""autocharge.synthetic: the rendered tag against the homography, computed by hand."""
+"""autocharge.testing.synthetic: the rendered tag against the homography, computed by hand."""
 import math
 
 import cv2
 import numpy as np
 import pytest
 
-from autocharge import synthetic, tag_image
+from autocharge.testing import synthetic
+from autocharge.perception import tag_image
 
 K = synthetic.camera_matrix()
 SIZE = tag_image.DEFAULT_SIZE                   # [m]

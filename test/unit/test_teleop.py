@@ -4,7 +4,7 @@ import math
 import pytest
 
 from autocharge.config import ConfigError
-from autocharge.teleop import (CTRL_C, MOVE_BINDINGS, NO_KEY, SPEED_BINDINGS, KeyTeleop,
+from autocharge.base.teleop import (CTRL_C, MOVE_BINDINGS, NO_KEY, SPEED_BINDINGS, KeyTeleop,
                                TeleopConfig, help_text)
 
 SPEED_TOL = 1e-9  # [m/s] / [rad/s]: the values are products of a few decimal factors

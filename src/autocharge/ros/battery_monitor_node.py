@@ -1,4 +1,4 @@
-"""ROS node around autocharge.battery_monitor: the base's battery_voltage -> battery_state.
+"""ROS node around autocharge.base.battery: the base's battery_voltage -> battery_state.
 
 Subscribes ``battery_voltage`` (std_msgs/Float32 [V], from the firmware through serial_bridge,
 every 1 s; no header, so the arrival time is the sample's time).
@@ -16,13 +16,12 @@ import rospy
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Float32
 
-from autocharge.battery_monitor import (CHARGING, DISCHARGING, FULL, UNKNOWN, BatteryMonitor,
+from autocharge.base.battery import (CHARGING, DISCHARGING, FULL, UNKNOWN, BatteryMonitor,
                                         BatteryMonitorConfig)
 from autocharge.config import check
 from autocharge.ros import params
 from autocharge.ros.publishers import Publisher
 
-WARN_PERIOD = 5.0  # [s] between two warnings about bad or missing voltage
 
 _STATUS = {UNKNOWN: BatteryState.POWER_SUPPLY_STATUS_UNKNOWN,
            DISCHARGING: BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
@@ -81,7 +80,7 @@ class BatteryMonitorNode:
         """Publish one reading (lock held); log its state changes and bad input."""
         self.pub.publish(to_msg(reading, stamp))
         if reading.status == UNKNOWN:
-            rospy.logwarn_throttle(WARN_PERIOD, "battery_monitor: %s" % reading.reason)
+            rospy.logwarn_throttle(params.WARN_PERIOD, "battery_monitor: %s" % reading.reason)
         if reading.status != self.status:
             rospy.loginfo("battery_monitor: %s -> %s (%.2f V, %.0f %%)", self.status,
                           reading.status, reading.voltage, 100 * reading.percentage)

@@ -17,7 +17,7 @@ Publishes   /clock (rosgraph_msgs/Clock) at ~update_rate and at every camera fra
             ground_truth/contact (std_msgs/Bool, latched, on change) true while the robot
             touches station or wall
             battery_state (sensor_msgs/BatteryState) at ~battery_rate: CHARGING while the
-            robot's receiver is on a dock's pad (autocharge.charging, from ground truth)
+            robot's receiver is on a dock's pad (autocharge.sim.charger, from ground truth)
             ground_truth/charging (std_msgs/Bool) the same, for evaluation
             camera/image_raw (sensor_msgs/Image, rgb8), camera/camera_info (sensor_msgs/CameraInfo)
 The state topics go out at ``~update_rate`` and at the stamp of every camera frame, before it;
@@ -59,7 +59,8 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 
-from autocharge import charging, geometry, kinematics
+from autocharge import geometry, kinematics
+from autocharge.sim import charger
 from autocharge.config import ConfigError, check
 from autocharge.ros import params
 from autocharge.ros.conversions import (matrix_to_pose, matrix_to_transform, numpy_to_image,
@@ -76,7 +77,6 @@ from autocharge.srv import Teleport, TeleportResponse
 # [m^2, rad^2]; z, roll and pitch are not observed by a planar robot (huge variance).
 ODOM_COVARIANCE_DIAGONAL = (1e-5, 1e-5, 1e12, 1e12, 1e12, 1e-3)
 GEOMETRY_MISMATCH = 0.001  # [m] wheel parameters further than this from the URDF are warned of
-WARN_PERIOD = 5.0          # [s] throttle of repeated warnings
 LOCKSTEP_START = 1.0       # [s] sim time a lockstep run starts at, whatever the start-up took
 #                            (its start frame is stamped one camera period before)
 FIRMWARE_BOOT = 0.2        # [s] firmware time run before the host is waited for (its setup())
@@ -164,11 +164,11 @@ class BridgeConfig(WorldConfig):
                               % (self.lockstep_latency,))
 
     def charging_config(self):
-        return charging.ChargingConfig(self.charge_tolerance, self.charge_heading_tolerance,
+        return charger.ChargingConfig(self.charge_tolerance, self.charge_heading_tolerance,
                                        self.charge_stop_speed, self.charge_stop_turn_rate)
 
     def battery_config(self):
-        return charging.BatteryConfig(self.battery_initial, self.battery_charge_rate,
+        return charger.BatteryConfig(self.battery_initial, self.battery_charge_rate,
                                       self.battery_discharge_rate, self.battery_voltage_empty,
                                       self.battery_voltage_full, self.battery_charge_voltage_rise)
 
@@ -241,7 +241,7 @@ class BridgeNode:
         self.battery_pub = sync_publisher("battery_state", BatteryState)
         self.charging_pub = rospy.Publisher("ground_truth/charging", Bool, queue_size=1, latch=True)
         self.charging = cfg.charging_config()
-        self.battery = charging.Battery(cfg.battery_config())
+        self.battery = charger.Battery(cfg.battery_config())
         self._charging_dock = ""            # id of the dock the robot charges on, None: none
         self.image_pub = sync_publisher("camera/image_raw", Image)
         self.info_pub = sync_publisher("camera/camera_info", CameraInfo)
@@ -273,7 +273,7 @@ class BridgeNode:
             self.latencies.append(time.perf_counter() - sent)
         self._answered.set()  # any message answers a frame, even one that is then ignored
         if not geometry.all_finite(v, w):
-            rospy.logwarn_throttle(WARN_PERIOD, "pybullet_bridge: received NaN/inf in cmd_vel "
+            rospy.logwarn_throttle(params.WARN_PERIOD, "pybullet_bridge: received NaN/inf in cmd_vel "
                                    "(%r, %r): ignored" % (v, w))
             return
         with self._lock:
@@ -313,7 +313,7 @@ class BridgeNode:
         for pose, done in moves:
             if pose is None:
                 self.world.reset()
-                self.battery = charging.Battery(self.cfg.battery_config())
+                self.battery = charger.Battery(self.cfg.battery_config())
                 pose = (self.cfg.start_x, self.cfg.start_y, self.cfg.start_yaw)
                 what = "reset to the start state"
             else:
@@ -620,7 +620,7 @@ class BridgeNode:
             + [self._tf(0.0, cfg.world_frame, cfg.odometry_frame, odom)])
 
     def _publish_battery(self, t):
-        """Charging from ground truth (autocharge.charging), the battery, and their topics."""
+        """Charging from ground truth (autocharge.sim.charger), the battery, and their topics."""
         world = self.world
         receiver, base = world.receiver_pose(), world.base_pose()
         lin, ang = world.base_twist()
@@ -629,7 +629,7 @@ class BridgeNode:
         speed = float(np.linalg.norm((lin + np.cross(ang, offset))[:2]))
         yaw = float(np.arctan2(receiver[1, 0], receiver[0, 0]))
         dock = next((d.id for d in world.docks.values()
-                     if charging.is_charging(self.charging, d, receiver[:2, 3], yaw, speed,
+                     if charger.is_charging(self.charging, d, receiver[:2, 3], yaw, speed,
                                              float(ang[2]))), None)
         if dock != self._charging_dock:
             rospy.loginfo("pybullet_bridge: %s at t=%.3f s",

@@ -1,5 +1,5 @@
 """tag_detector node: camera images -> ar_pose_marker, like ar_track_alvar's
-``individualMarkersNoKinect`` (thesis 4.2.1), on autocharge.detection.TagDetector.
+``individualMarkersNoKinect`` (thesis 4.2.1), on autocharge.perception.detector.TagDetector.
 
 Subscribes ``camera_image`` (sensor_msgs/Image) and ``camera_info`` (sensor_msgs/CameraInfo).
 Publishes for every processed frame ``ar_pose_marker`` (autocharge/AlvarMarkers, stamp of the
@@ -9,7 +9,7 @@ covariance, which AlvarMarker has no field for), tf ``<image frame> -> ar_marker
 ``visualization_marker`` (visualization_msgs/Marker, a thin box of the tag's size per tag).
 
 Every decoded tag's pose is published, as ar_track_alvar does. Its confidence [%] is 0 when the
-orientation is not trusted (autocharge.detection: ambiguous, the mirror pose not ruled out);
+orientation is not trusted (autocharge.perception.detector: ambiguous, the mirror pose not ruled out);
 such a pose is drawn amber and kept off tf. ``~publish_ambiguous`` false leaves them out.
 With ``~odom_frame`` the previous pose of a tag is carried to the next frame through tf's
 camera motion in that frame; otherwise the camera counts as still between frames.
@@ -29,9 +29,9 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TransformS
 from sensor_msgs.msg import CameraInfo, Image
 from visualization_msgs.msg import Marker
 
-from autocharge import tag_image
+from autocharge.perception import tag_image
 from autocharge.config import ConfigError, check
-from autocharge.detection import DetectionInputError, DetectorConfig, TagDetector
+from autocharge.perception.detector import DetectionInputError, DetectorConfig, TagDetector
 from autocharge.msg import AlvarMarker, AlvarMarkers
 from autocharge.ros import params
 from autocharge.ros.publishers import Publisher, TransformBroadcaster, sync_publisher
@@ -49,7 +49,7 @@ _TF_ERRORS = (tf2_ros.LookupException, tf2_ros.ConnectivityException,
 @dataclasses.dataclass
 class DetectorParams:
     """The node's private parameters: ar_track_alvar's names and units, plus those of
-    autocharge.detection (config/detector.yaml documents each)."""
+    autocharge.perception.detector (config/detector.yaml documents each)."""
     marker_size: float = 15.0            # [cm] edge of the black square (ar_track_alvar unit)
     output_frame: str = ""               # frame of the published poses; "" = the image's frame
     max_frequency: float = 30.0          # [Hz] frames closer together (by stamp) are dropped

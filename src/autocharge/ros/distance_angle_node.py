@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import rospy
 
 from autocharge.config import check
-from autocharge.extraction import DistanceAngleExtractor, ExtractionConfig, InvalidPose
+from autocharge.docking.measurement import DistanceAngleExtractor, ExtractionConfig, InvalidPose
 from autocharge.msg import AlvarMarkers, DistanceAngle
 from autocharge.ros import params
 from autocharge.ros.tag_frames import TF_ERRORS, FrameReader, marker_stamp

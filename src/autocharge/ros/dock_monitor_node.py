@@ -28,10 +28,11 @@ from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Bool, String
 from tf2_msgs.msg import TFMessage
 
-from autocharge import charging, geometry
+from autocharge import geometry
+from autocharge.sim import charger
 from autocharge.config import ConfigError, check
-from autocharge.docks import Dock, load_docks
-from autocharge.evaluation import DockEvaluator, EvaluationConfig, summary_line
+from autocharge.docking.database import Dock, load_docks
+from autocharge.sim.judge import DockEvaluator, EvaluationConfig, summary_line
 from autocharge.msg import AlvarMarkers, DockingState
 from autocharge.ros import params
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
@@ -202,7 +203,7 @@ class DockMonitorNode:
             speed = math.hypot(msg.twist.twist.linear.x, msg.twist.twist.linear.y)
             outcome = self.evaluator.update(
                 t, cam[0, 3], cam[1, 3], yaw, speed, self._at(self.phases, t), self.contact,
-                self._at(self.charging, t), charging.pad_offset(self.dock, receiver[:2, 3]))
+                self._at(self.charging, t), charger.pad_offset(self.dock, receiver[:2, 3]))
             if outcome is not None:
                 self.finish(outcome, t)
 

@@ -2,16 +2,16 @@
 
 Serves ``dock_robot`` (autocharge/DockAction: dock at a dock of the database by id) and
 ``undock_robot`` (autocharge/UndockAction: back to the dock's staging pose). ``~controller``
-selects the docking core: ``thesis`` (autocharge.docking, the thesis's two-phase controller,
-unchanged, behind autocharge.thesis_docking) or ``smooth`` (autocharge.smooth_docking, its
+selects the docking core: ``thesis`` (autocharge.docking.two_phase, the thesis's two-phase controller,
+unchanged, behind autocharge.docking.thesis) or ``smooth`` (autocharge.docking.smooth, its
 parameters under ``~smooth/``). Station geometry (tag id and size, docking and staging
-distance) comes from the dock database ``~docks_file`` (autocharge.docks); ``~dock_on_start``
+distance) comes from the dock database ``~docks_file`` (autocharge.docking.database); ``~dock_on_start``
 docks at once at start-up, without a client (the simulated demo).
 
 Every camera frame (an ``ar_pose_marker`` message, autocharge/AlvarMarkers) is answered with
 exactly one ``cmd_vel`` (geometry_msgs/Twist) and one ``docking_state`` (autocharge/DockingState,
 phase = the controller's state; without a goal the last goal's final state, or ``idle``): the
-simulation's lockstep waits for that answer (autocharge.docking_task.DockingRunner owns the
+simulation's lockstep waits for that answer (autocharge.docking.server.DockingRunner owns the
 rule). Only before the first control cycle is a frame left unanswered, while tf is not there
 yet: a lockstep simulation then sends its first frame again, so a run starts the same way
 however the nodes came up. The tag is measured from tf at the frame's stamp as distance_angle
@@ -19,9 +19,9 @@ does (autocharge.ros.tag_frames, thesis 4.2.1, parameters under ``~measurement/`
 with base_link's odom pose at that stamp. Charging is read from ``battery_state``
 (sensor_msgs/BatteryState: CHARGING or FULL = charging), the same topic on the robot.
 
-Faults between frames (autocharge.docking_task.DockingRunner): frames overdue by more than
+Faults between frames (autocharge.docking.server.DockingRunner): frames overdue by more than
 ``~frame_overdue`` of sim time (a stalled camera or detector), or ``ar_pose_marker`` losing its
-last publisher (the detector died; checked every POLL of wall clock, as a lockstep simulation's
+last publisher (the detector died; checked every GOAL_POLL of wall clock, as a lockstep simulation's
 clock stands while it waits for the answer) stop the robot at once, once, and say so; the task
 goes on when frames return, and ends after ``~frame_timeout``. Time going back (the clock or a
 frame's stamp: a replayed bag restarted) ends the task with failed_to_detect_dock, stopped.
@@ -43,25 +43,26 @@ from geometry_msgs.msg import Twist
 from sensor_msgs.msg import BatteryState
 
 from autocharge.config import check
-from autocharge.dock_interface import ChargingSignal
-from autocharge.docking import DockingConfig
-from autocharge.docking_task import (Cancelled, DockingRunner, DockingTasks, failure,
+from autocharge.docking.dock import ChargingSignal
+from autocharge.docking.two_phase import DockingConfig
+from autocharge.docking.server import (Cancelled, DockingRunner, DockingTasks, failure,
                                      feedback_state)
-from autocharge.docks import load_docks
-from autocharge.extraction import ExtractionConfig
+from autocharge.docking.database import load_docks
+from autocharge.docking.measurement import ExtractionConfig
 from autocharge.msg import (AlvarMarkers, DockAction, DockFeedback, DockingState, DockResult,
                             UndockAction, UndockFeedback, UndockResult)
 from autocharge.ros import params
 from autocharge.ros.distance_angle_node import NodeConfig as MeasurementConfig
 from autocharge.ros.publishers import Publisher, sync_publisher
 from autocharge.ros.tag_frames import FrameReader
-from autocharge.smooth_docking import DockingError, SmoothDockingConfig
-from autocharge.thesis_docking import ThesisTaskConfig
-from autocharge.undocking import UndockingConfig
+from autocharge.docking.smooth import SmoothDockingConfig
+from autocharge.docking.types import DockingError
+from autocharge.docking.thesis import ThesisTaskConfig
+from autocharge.docking.undocking import UndockingConfig
 
 SMOOTH, MEASUREMENT = "smooth", "measurement"  # parameter sub-namespaces
 WATCHDOG_RATE = 10.0  # [Hz] how often the frame timeout is checked
-POLL = 0.02           # [s] wall clock between the action threads' looks at their goal
+GOAL_POLL = 0.02           # [s] wall clock between the action threads' looks at their goal
 CHARGING_STATES = (BatteryState.POWER_SUPPLY_STATUS_CHARGING, BatteryState.POWER_SUPPLY_STATUS_FULL)
 
 
@@ -82,7 +83,7 @@ class DockingNodeConfig:
 
 
 def result_code(result_type, code):
-    """The one map from a core outcome code (autocharge.docking_task.Outcome.code) to the
+    """The one map from a core outcome code (autocharge.docking.server.Outcome.code) to the
     action result's error_code: the constant of the same name, upper case (UNKNOWN if none)."""
     return getattr(result_type, code.upper(), result_type.UNKNOWN)
 
@@ -148,7 +149,7 @@ class DockingNode:
         self.ready = False            # tf has been there for a control cycle
         self.ended = []               # tasks ended since the last publish (logged after it)
         self.timer_now = None         # [s] sim time at the last watchdog check
-        self.source_connected = False  # ar_pose_marker has a publisher (POLL ago)
+        self.source_connected = False  # ar_pose_marker has a publisher (GOAL_POLL ago)
         self.source_lost = False      # ... and has lost it once
         # written in this thread: a lockstep simulation waits for it
         self.cmd_pub = sync_publisher("cmd_vel", Twist, tcp_nodelay=True)
@@ -238,11 +239,11 @@ class DockingNode:
                 self.stop_now(self.runner.watchdog(now))
 
     def watch_source(self):
-        """Wall clock, every POLL: ar_pose_marker losing its last publisher (the detector died)
+        """Wall clock, every GOAL_POLL: ar_pose_marker losing its last publisher (the detector died)
         stops the robot at once; a lockstep simulation's clock stands meanwhile, waiting for the
         answer to a frame that will not come, so a sim-time check would come a frame late."""
         while not rospy.core.is_shutdown_requested():
-            time.sleep(POLL)
+            time.sleep(GOAL_POLL)
             connected = self.frame_sub.get_num_connections() > 0
             if connected == self.source_connected:
                 continue
@@ -348,7 +349,7 @@ class DockingNode:
             if task.last is not None and task.last is not reported:
                 reported = task.last
                 server.publish_feedback(feedback(task))
-            time.sleep(POLL)
+            time.sleep(GOAL_POLL)
         with self.lock:
             self.servers[server] = None
             task.finish(failure(Cancelled("node shutdown")))  # unless it has ended already

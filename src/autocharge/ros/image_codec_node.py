@@ -1,5 +1,5 @@
 """image_compressor and image_decompressor nodes: the two directions of image_transport's
-``compressed`` transport (autocharge.image_codec), which Debian does not package.
+``compressed`` transport (autocharge.perception.codec), which Debian does not package.
 
 image_compressor    subscribes ``in`` (sensor_msgs/Image), publishes ``out``
                     (sensor_msgs/CompressedImage), e.g. camera/image_raw ->
@@ -13,12 +13,11 @@ throttled warning.
 import rospy
 from sensor_msgs.msg import CompressedImage, Image
 
-from autocharge.image_codec import ImageCodecConfig, ImageCodecError, compress, decompress
+from autocharge.perception.codec import ImageCodecConfig, ImageCodecError, compress, decompress
 from autocharge.ros import params
 from autocharge.ros.conversions import image_to_numpy, numpy_to_image
 from autocharge.ros.publishers import Publisher
 
-WARN_PERIOD = 5.0  # [s] throttle of the bad-image warning
 
 
 class ImageCompressorNode:
@@ -33,7 +32,7 @@ class ImageCompressorNode:
         try:
             fmt, data = compress(image_to_numpy(msg), msg.encoding, self.cfg)
         except ValueError as e:  # ImageCodecError, or a malformed Image
-            rospy.logwarn_throttle(WARN_PERIOD, "%s: image dropped: %s" % (rospy.get_name(), e))
+            rospy.logwarn_throttle(params.WARN_PERIOD, "%s: image dropped: %s" % (rospy.get_name(), e))
             return
         self.pub.publish(CompressedImage(header=msg.header, format=fmt, data=data))
 
@@ -50,7 +49,7 @@ class ImageDecompressorNode:
         try:
             img, encoding = decompress(msg.format, msg.data)
         except ImageCodecError as e:
-            rospy.logwarn_throttle(WARN_PERIOD, "%s: image dropped: %s" % (rospy.get_name(), e))
+            rospy.logwarn_throttle(params.WARN_PERIOD, "%s: image dropped: %s" % (rospy.get_name(), e))
             return
         out = numpy_to_image(img, encoding, frame_id=msg.header.frame_id)
         out.header = msg.header

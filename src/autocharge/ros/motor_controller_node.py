@@ -1,4 +1,4 @@
-"""ROS node around autocharge.pi_control: cmd_vel + wheel_speeds -> motor_pwm.
+"""ROS node around autocharge.base.wheel_control: cmd_vel + wheel_speeds -> motor_pwm.
 
 Subscribes ``cmd_vel`` (geometry_msgs/Twist: linear.x [m/s], angular.z [rad/s]) and
 ``wheel_speeds`` (geometry_msgs/Vector3Stamped: x left, y right measured wheel speed [rad/s],
@@ -15,7 +15,7 @@ from geometry_msgs.msg import Twist, Vector3, Vector3Stamped
 
 from autocharge import geometry
 from autocharge.config import check
-from autocharge.pi_control import WheelSpeedConfig, WheelSpeedController
+from autocharge.base.wheel_control import WheelSpeedConfig, WheelSpeedController
 from autocharge.ros import params
 from autocharge.ros.publishers import Publisher
 

@@ -1,4 +1,4 @@
-"""ROS node around autocharge.odometry: wheel_encoder ticks -> odom, tf, wheel_speeds.
+"""ROS node around autocharge.base.odometry: wheel_encoder ticks -> odom, tf, wheel_speeds.
 
 Subscribes ``wheel_encoder`` (geometry_msgs/Vector3: x left, y right ticks the firmware counted
 in the ``tick_period`` before the message; no header, so the arrival time rospy.Time.now() is
@@ -14,7 +14,7 @@ from nav_msgs.msg import Odometry as OdometryMsg
 
 from autocharge import geometry
 from autocharge.config import ConfigError
-from autocharge.odometry import (SPEED_FIRST, SPEED_GAP, SPEED_OK, Odometry, OdometryConfig,
+from autocharge.base.odometry import (SPEED_FIRST, SPEED_GAP, SPEED_OK, Odometry, OdometryConfig,
                                  OdometryInputError)
 from autocharge.ros import params
 from autocharge.ros.conversions import matrix_to_pose, matrix_to_transform

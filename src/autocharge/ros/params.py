@@ -8,6 +8,7 @@ from autocharge.config import ConfigError, describe
 from autocharge.robot_model import load_robot, package_file, parse_robot
 
 _warned = set()  # unknown parameter names already reported
+WARN_PERIOD = 5.0  # [s] every node's throttle of a repeated warning about bad input
 OVERRIDE_TOLERANCE = 1e-4  # [m] a parameter further than this from its URDF default is warned of
 
 

@@ -24,12 +24,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from autocharge.ros import params
 from autocharge.rosserial import messages
-from autocharge.rosserial.link import BridgeConfig, LinkError, SerialLink
+from autocharge.rosserial.link import SerialBridgeConfig, LinkError, SerialLink
 from autocharge.rosserial.session import SendError, Session, TopicError
 from autocharge.ros.publishers import Publisher
 
 DIAGNOSTICS_PERIOD = 1.0   # [s]
-WARN_PERIOD = 5.0          # [s] between two warnings about the same kind of bad input
 SHUTDOWN_WAIT = 3.0        # [s] the shutdown hook waits this long for TX stop to be written
 
 _ROS_LOG = {messages.LOG_DEBUG: rospy.logdebug, messages.LOG_INFO: rospy.loginfo,
@@ -57,7 +56,7 @@ def message_class(info):
 
 class SerialBridgeNode:
     def __init__(self):
-        self.config = params.load(BridgeConfig)
+        self.config = params.load(SerialBridgeConfig)
         c = self.config
         self.link = SerialLink(c.port, c.baud)
         self.lock = threading.Lock()   # guards session, port writes, closing
@@ -124,7 +123,7 @@ class SerialBridgeNode:
         try:
             msg.deserialize(payload)
         except (genpy.DeserializationError, struct.error, ValueError) as e:
-            rospy.logwarn_throttle(WARN_PERIOD, "serial_bridge: %d bytes from the device on %s "
+            rospy.logwarn_throttle(params.WARN_PERIOD, "serial_bridge: %d bytes from the device on %s "
                                    "are no %s: %s" % (len(payload), info.topic_name,
                                                       info.message_type, e))
             return
@@ -147,7 +146,7 @@ class SerialBridgeNode:
         try:
             msg.serialize(buf)
         except (genpy.SerializationError, struct.error, ValueError, TypeError) as e:
-            rospy.logwarn_throttle(WARN_PERIOD, "serial_bridge: cannot serialize a message on "
+            rospy.logwarn_throttle(params.WARN_PERIOD, "serial_bridge: cannot serialize a message on "
                                    "%s: %s" % (topic_name, e))
             return
         with self.lock:
@@ -156,7 +155,7 @@ class SerialBridgeNode:
             try:
                 self.session.send(topic_name, buf.getvalue())
             except SendError as e:
-                rospy.logwarn_throttle(WARN_PERIOD, "serial_bridge: %s" % e)
+                rospy.logwarn_throttle(params.WARN_PERIOD, "serial_bridge: %s" % e)
 
     def _write(self, data):
         """Session's write (lock held): never raises, a failure is left to the I/O thread."""
@@ -205,7 +204,7 @@ class SerialBridgeNode:
                     dropped = self.session.feed(data, now)
                     self.session.update(now)
             except Exception as e:  # noqa: the I/O thread must outlive any bug in a handler
-                rospy.logerr_throttle(WARN_PERIOD, "serial_bridge: error handling device input: "
+                rospy.logerr_throttle(params.WARN_PERIOD, "serial_bridge: error handling device input: "
                                       "%r" % e)
                 continue
             if dropped:
@@ -270,7 +269,7 @@ class SerialBridgeNode:
         for d in dropped:
             self.drop_counts[d.reason] += 1
         st = self.session.parser.stats
-        rospy.logwarn_throttle(WARN_PERIOD, "serial_bridge: bad input from the device so far: %d "
+        rospy.logwarn_throttle(params.WARN_PERIOD, "serial_bridge: bad input from the device so far: %d "
                                "checksum errors, %d too long, %d timed out, %d garbage bytes"
                                % (st.checksum_errors, st.too_long, st.timeouts,
                                   st.garbage_bytes))

@@ -4,9 +4,9 @@ varied start poses; what an operator who leaves the robot docking unattended wan
     rosrun autocharge soak --cycles 200 --seed 1 --out out/soak
 
 Starts launch/sim_docking.launch (``dock_on_start:=false``: the docking node waits for goals)
-with its own master on a reserved port (autocharge.masterport), then per cycle: teleports the
+with its own master on a reserved port (autocharge.bench.masterport), then per cycle: teleports the
 robot (pybullet_bridge's ``~teleport``) to a start pose drawn from the benchmark's envelope
-(autocharge.benchmark.sample_start_poses with ``--seed``), sends a ``dock_robot`` goal, checks
+(autocharge.bench.envelope.sample_start_poses with ``--seed``), sends a ``dock_robot`` goal, checks
 that the charger says charging (``battery_state``), sends ``undock_robot``. Output in ``--out``:
 
     cycles.jsonl   one line per cycle: start pose, each goal's result code, sim and wall time,
@@ -15,8 +15,8 @@ that the charger says charging (``battery_state``), sends ``undock_robot``. Outp
                    /proc, pids by the master's getPid): at the start, at the baseline
                    (after --warmup cycles and --warmup-wall seconds), every --stats-every
                    cycles and at the end
-    summary.json   the summary (autocharge.soak.summarize), also printed; the last line of the
-                   output is autocharge.soak.summary_line's
+    summary.json   the summary (autocharge.bench.soak.summarize), also printed; the last line of the
+                   output is autocharge.bench.soak.summary_line's
     launch.log, log/   the launch's output and its ROS logs (scanned for ERROR lines at the end)
 
 Exit status 0 when every cycle passed, no node grew over the bars and no log has an ERROR line;
@@ -31,10 +31,10 @@ import sys
 import time
 import xmlrpc.client
 
-from autocharge import benchmark as bm
-from autocharge import soak
-from autocharge.masterport import MasterPort
-from autocharge.simrun import launch_env, stop
+from autocharge.bench import envelope as bm
+from autocharge.bench import soak
+from autocharge.bench.masterport import MasterPort
+from autocharge.bench.launch import launch_env, stop
 
 NODE = "soak"
 UP_TIMEOUT = 180.0       # [s] wall clock for the launch to come up (master, action servers)
@@ -42,7 +42,7 @@ SETTLE = 0.3             # [s] sim time after a teleport before the goal (the ro
 #                          frames of the new pose reach the pipeline)
 WALL_PER_SIM = 20.0      # [-] wall backstop of a goal: this many times its sim time limit ...
 WALL_MIN = 300.0         # [s] ... and at least this
-POLL = 0.05              # [s] wall clock between two looks at a goal
+CYCLE_POLL = 0.05              # [s] wall clock between two looks at a goal
 SAMPLE_SETTLE = 0.5      # [s] wall clock between asking the pids and reading /proc
 # [s] wall clock from the start to the baseline at least: the master's XML-RPC calls to the
 # nodes while they registered leave kept-alive connections, a thread and a descriptor each in
@@ -135,7 +135,7 @@ class Robot:
         """Let ``seconds`` [s] of sim time pass (at most ``wall_limit`` [s] of wall clock)."""
         t0, deadline = self.rospy.get_time(), time.monotonic() + wall_limit
         while self.rospy.get_time() - t0 < seconds and time.monotonic() < deadline:
-            time.sleep(POLL)
+            time.sleep(CYCLE_POLL)
 
     def run_goal(self, client, goal, result_type, sim_limit):
         """Send a goal, wait for its end; (success, code name, message, sim [s], wall [s]):
@@ -154,7 +154,7 @@ class Robot:
                 gh.cancel()
                 return False, "WALL_BACKSTOP", "no result within %.0f s of wall clock" % backstop, \
                     rospy.get_time() - t0, time.monotonic() - w0
-            time.sleep(POLL)
+            time.sleep(CYCLE_POLL)
         sim, wall = rospy.get_time() - t0, time.monotonic() - w0
         r, status = gh.get_result(), gh.get_goal_status()
         if r is None:

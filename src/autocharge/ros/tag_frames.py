@@ -7,7 +7,7 @@ its clock while it waits for the pipeline), each expired wait counted on ``wall_
 import rospy
 import tf2_ros
 
-from autocharge.dock_interface import TagObservation
+from autocharge.docking.dock import TagObservation
 from autocharge.geometry import Pose2D, yaw_from_quaternion
 from autocharge.ros.conversions import pose_to_matrix, transform_to_matrix
 from autocharge.ros.wall_timeouts import WallTimeouts, lookup_transform

@@ -1,6 +1,6 @@
 """teleop_keyboard node: keys from the terminal -> ``cmd_vel`` (thesis 4.3, figure 4.15).
 
-The key logic is autocharge.teleop.KeyTeleop; this class owns the terminal and the publisher.
+The key logic is autocharge.base.teleop.KeyTeleop; this class owns the terminal and the publisher.
 The terminal is put in raw mode (no echo, no line buffering, CTRL-C arrives as a key; output
 processing kept so the help and the log stay readable) and restored on every exit. A zero
 Twist is published on every exit path.
@@ -17,7 +17,7 @@ import rospy
 from geometry_msgs.msg import Twist
 
 from autocharge.ros import params
-from autocharge.teleop import NO_KEY, SPEED_BINDINGS, KeyTeleop, TeleopConfig, help_text
+from autocharge.base.teleop import NO_KEY, SPEED_BINDINGS, KeyTeleop, TeleopConfig, help_text
 from autocharge.ros.publishers import Publisher
 
 POLL_PERIOD = 0.1  # [s] longest wait for a key: how soon shutdown and key_timeout are seen

@@ -16,7 +16,7 @@ class LinkError(IOError):
 
 
 @dataclasses.dataclass
-class BridgeConfig:
+class SerialBridgeConfig:
     """Parameters of the serial bridge (see config/serial_bridge.yaml)."""
     port: str = "/dev/ttyUSB0"      # serial device of the board
     baud: int = 57600               # [bit/s] must match the firmware's

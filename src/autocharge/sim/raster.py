@@ -27,7 +27,7 @@ import math
 import cv2
 import numpy as np
 
-from autocharge.tag_image import black_outlines
+from autocharge.perception.tag_image import black_outlines
 
 SHIFT = 8  # fractional bits of the polygon coordinates given to OpenCV's fill
 # [canvas px] how far cv2.fillConvexPoly / fillPoly with LINE_AA widen a polygon beyond its

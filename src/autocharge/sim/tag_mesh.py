@@ -4,13 +4,13 @@ pybullet maps only one cell of a texture atlas onto each face of a box, so the t
 two triangles whose UVs span the whole picture. The quad lies in the tag frame (ar_track_alvar's
 convention: x right, y up, z out of the face, origin at the centre) with its normal +z, so seen
 from outside the face it shows the picture as printed (not mirrored). Its edge is the whole
-picture, black square plus white margin: ``autocharge.tag_image.physical_size(size)``.
+picture, black square plus white margin: ``autocharge.perception.tag_image.physical_size(size)``.
 """
 import os
 
 import cv2
 
-from autocharge import tag_image
+from autocharge.perception import tag_image
 
 # OBJ vertex order: bottom-left, bottom-right, top-right, top-left (as seen from +z);
 # OBJ texture v runs upwards, so the PNG's top row (v = 1) is at the quad's top edge (+y).

@@ -18,9 +18,10 @@ import cv2
 import numpy as np
 import pybullet as p
 
-from autocharge import geometry, kinematics, tag_image
+from autocharge import geometry, kinematics
+from autocharge.perception import tag_image
 from autocharge.config import ConfigError, check
-from autocharge.docks import Dock, load_docks
+from autocharge.docking.database import Dock, load_docks
 from autocharge.robot_model import load_robot
 from autocharge.sim import raster
 from autocharge.sim.tag_mesh import write_tag_mesh

@@ -1,6 +1,6 @@
-"""The thesis's two-phase controller (``autocharge.docking``, unchanged) behind the interface of
+"""The thesis's two-phase controller (``autocharge.docking.two_phase``, unchanged) behind the interface of
 the smooth controller, so that the docking action serves either: ``update(t, measurement,
-odom_pose, charging) -> autocharge.smooth_docking.Command``.
+odom_pose, charging) -> autocharge.docking.smooth.Command``.
 
 Per camera frame, as the thesis's docking node did: a frame with the tag is one control step
 (thesis figure 3.10); a frame without it holds the last command until the controller's
@@ -17,11 +17,9 @@ import math
 from dataclasses import dataclass
 
 from autocharge.config import check
-from autocharge.docking import DOCKED, TAG_LOST, WAITING, DockingController
-from autocharge.smooth_docking import (CHARGING, FAILED, WAITING_FOR_CHARGE, Command,
-                                       DockingTimeout, FailedToCharge, FailedToDetectDock)
-
-FINAL = (DOCKED, CHARGING, FAILED)
+from autocharge.docking.two_phase import TAG_LOST, WAITING, DockingController
+from autocharge.docking.types import (CHARGING, DOCKED, FAILED, FINAL_STATES, WAITING_FOR_CHARGE,
+                                      Command, DockingTimeout, FailedToCharge, FailedToDetectDock)
 
 
 @dataclass
@@ -60,10 +58,10 @@ class ThesisDocking:
     def update(self, t, measurement, odom_pose=None, charging=None):
         if self.start_time is None:
             self.start_time = t
-        if self.state not in FINAL:
+        if self.state not in FINAL_STATES:
             self._control(t, measurement)
             self._check_limits(t, charging)
-        moving = self.state not in FINAL and self.state != WAITING_FOR_CHARGE
+        moving = self.state not in FINAL_STATES and self.state != WAITING_FOR_CHARGE
         v, w = (self.last.linear, self.last.angular) if moving and self.last else (0.0, 0.0)
         return Command(self.state, v, w, 0, self.errors[0], self.errors[1], self.errors[2],
                        self.error, self.message)

@@ -10,7 +10,7 @@ undocked, no node grew by more than ``RSS_GROWTH_LIMIT`` nor changed its descrip
 """
 import os
 
-from autocharge.simrun import ERROR_LINE
+from autocharge.bench.launch import ERROR_LINE
 
 RSS_GROWTH_LIMIT = 5.0   # [MB] resident memory a node may gain over the soak
 FD_TOLERANCE = 0         # [-] open file descriptors a node may gain (or lose)

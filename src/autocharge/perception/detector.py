@@ -32,7 +32,8 @@ from typing import Optional
 import cv2
 import numpy as np
 
-from autocharge import geometry, tag_image
+from autocharge import geometry
+from autocharge.perception import tag_image
 from autocharge.config import ConfigError, check
 
 CORNER_REFINEMENTS = ("edge_lines", "subpix")

@@ -1,7 +1,7 @@
 """The two-phase docking controller of the thesis (3.2, 4.2.2, figures 3.10, 4.8, 4.13, 4.14).
 
 Inputs each cycle: distance d [m], angle theta [rad], orientation epsilon [rad] (sign
-conventions in ``autocharge.extraction``: theta > 0 on the tag's +x side, i.e. the robot's right
+conventions in ``autocharge.docking.measurement``: theta > 0 on the tag's +x side, i.e. the robot's right
 when it faces the tag; epsilon > 0 turned counterclockwise). Output: a body twist
 (linear [m/s], angular [rad/s], counterclockwise positive) and the phase.
 
@@ -47,9 +47,10 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from autocharge.config import ConfigError, check
+from autocharge.docking.types import DOCKED
 from autocharge.geometry import all_finite
 
-WAITING, PHASE1, PHASE2, DOCKED, TAG_LOST = "waiting", "phase1", "phase2", "docked", "tag_lost"
+WAITING, PHASE1, PHASE2, TAG_LOST = "waiting", "phase1", "phase2", "tag_lost"
 
 
 @dataclass
@@ -87,7 +88,7 @@ class DockingConfig:
         self.tag_timeout = check("tag_timeout", self.tag_timeout, **pos)
 
 
-class Command(NamedTuple):
+class PhaseCommand(NamedTuple):
     phase: str
     linear: float               # [m/s]
     angular: float              # [rad/s]
@@ -133,14 +134,14 @@ class DockingController:
         nan = float("nan")
         if self.phase == DOCKED or distance < c.distance_min:
             self.phase = DOCKED
-            return Command(DOCKED, 0.0, 0.0, nan)
+            return PhaseCommand(DOCKED, 0.0, 0.0, nan)
         r = self.ratio(distance)
         v = self.linear_speed(distance)
         if abs(angle) > c.max_angle:
             self.phase = PHASE1
             phi = self.desired_orientation(distance, angle)
             twist = c.twist_max if orientation < phi else -c.twist_max
-            return Command(PHASE1, v, twist * r, phi)
+            return PhaseCommand(PHASE1, v, twist * r, phi)
         self.phase = PHASE2
         if orientation > c.orientation_tolerance:
             twist = -c.max_twist2
@@ -148,10 +149,10 @@ class DockingController:
             twist = c.max_twist2
         else:
             twist = 0.0
-        return Command(PHASE2, v, twist * r, nan)
+        return PhaseCommand(PHASE2, v, twist * r, nan)
 
     def check_timeout(self, t):
-        """Return a stop Command when no input came for tag_timeout [s], else None.
+        """Return a stop PhaseCommand when no input came for tag_timeout [s], else None.
 
         Before the first input the controller stays WAITING (stopped) without a timeout.
         A docked controller stays docked.
@@ -160,8 +161,8 @@ class DockingController:
         if self.phase == DOCKED:
             return None
         if self.last_input_time is None:
-            return Command(WAITING, 0.0, 0.0, nan)
+            return PhaseCommand(WAITING, 0.0, 0.0, nan)
         if t - self.last_input_time > self.config.tag_timeout:
             self.phase = TAG_LOST
-            return Command(TAG_LOST, 0.0, 0.0, nan)
+            return PhaseCommand(TAG_LOST, 0.0, 0.0, nan)
         return None

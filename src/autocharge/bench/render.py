@@ -10,7 +10,8 @@ import cv2
 import numpy as np
 import pybullet as p
 
-from autocharge import benchmark as bm, geometry
+from autocharge import geometry
+from autocharge.bench import envelope as bm
 from autocharge.sim.world import RENDERERS, World, WorldConfig
 
 

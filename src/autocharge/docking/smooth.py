@@ -2,12 +2,12 @@
 pose, a staging pose on the tag's perpendicular line, the station pose filtered and carried by
 odometry, the camera's field of view kept, retries and typed failures.
 
-Frames: the ``station`` frame of ``autocharge.evaluation`` (floor below the tag centre, x along
+Frames: the ``station`` frame of ``autocharge.sim.judge`` (floor below the tag centre, x along
 the tag's outward normal, y along the tag's x axis, z up). The docking point is the camera at
 ``distance_min`` [m] in front of the tag on its perpendicular line, facing the tag (heading pi);
 base_link is then at ``(distance_min + camera_x, 0, pi)``. The staging pose is the same with
 ``staging_distance``. The robot's pose in the station frame comes from odometry and the
-filtered station pose in odom (``autocharge.pose_filter``), never from one raw measurement.
+filtered station pose in odom (``autocharge.docking.station_filter``), never from one raw measurement.
 
 Control law (Park and Kuipers, "A smooth control law for graceful motion of differential
 wheeled mobile robots in 2D environments", ICRA 2011, eqs. 2 and 13; the law of Nav2's
@@ -63,46 +63,19 @@ is a zero-velocity command, and the final states hold until ``reset()``.
 """
 import math
 from dataclasses import dataclass
-from typing import NamedTuple, Optional
+from typing import NamedTuple
 
 from autocharge.config import ConfigError, check
-from autocharge.extraction import DistanceAngle
 from autocharge.geometry import Pose2D, all_finite, compose, wrap_angle
 from autocharge.kinematics import arc_step
-from autocharge.pose_filter import PoseFilterConfig, StationPoseFilter
+from autocharge.docking.station_filter import PoseFilterConfig, StationPoseFilter
+from autocharge.docking.types import (CHARGING, DOCKED, FAILED, FINAL_STATES,
+                                      WAITING_FOR_CHARGE, Command, DockingTimeout,
+                                      FailedToCharge, FailedToControl, FailedToDetectDock)
 from autocharge.robot_model import from_urdf
 
 SEARCHING, STAGING, APPROACH, RETRY = "searching", "staging", "approach", "retry"
-DOCKED, WAITING_FOR_CHARGE, CHARGING, FAILED = "docked", "waiting_for_charge", "charging", "failed"
-FINAL_STATES = (DOCKED, CHARGING, FAILED)
 MOVING_STATES = (STAGING, APPROACH, RETRY)
-
-
-class DockingError(Exception):
-    """A docking that cannot succeed. ``code`` names it for the ROS layer's result codes."""
-    code = "failed"
-
-
-class FailedToDetectDock(DockingError):
-    """The tag was not found (search exhausted) or not seen while it had to be in view."""
-    code = "failed_to_detect_dock"
-
-
-class FailedToControl(DockingError):
-    """The docking point was not reached within tolerance in 1 + max_retries approaches."""
-    code = "failed_to_control"
-
-
-class FailedToCharge(DockingError):
-    """Docked within tolerance, but charging did not start in 1 + max_retries attempts."""
-    code = "failed_to_charge"
-
-
-class DockingTimeout(DockingError):
-    """The docking took longer than time_limit."""
-    code = "timeout"
-
-
 @dataclass
 class SmoothDockingConfig:
     distance_min: float = 0.25          # [m] docking point: camera this far in front of the tag
@@ -192,24 +165,6 @@ class SmoothDockingConfig:
         return Pose2D(self.staging_distance + self.camera_x, 0.0, math.pi)
 
 
-class TagMeasurement(NamedTuple):
-    stamp: float                   # [s] time the camera frame was taken
-    distance_angle: DistanceAngle  # d [m], theta [rad], epsilon [rad]
-    odom_pose: Pose2D              # base_link in odom at ``stamp``
-
-
-class Command(NamedTuple):
-    state: str
-    linear: float                  # [m/s]
-    angular: float                 # [rad/s]
-    retries: int                   # [-] approaches begun again so far
-    lateral_error: float           # [m] estimated camera offset from the line (NaN: no estimate)
-    heading_error: float           # [rad] estimated heading error against facing the tag
-    distance_error: float          # [m] estimated camera distance beyond the docking point
-    error: Optional[DockingError]  # set in state FAILED
-    message: str                   # why the last state change happened
-
-
 class PolarCoordinates(NamedTuple):
     r: float      # [m]
     phi: float    # [rad] target heading against the line of sight
@@ -240,7 +195,7 @@ def tag_view(cfg, robot):
 
 def camera_errors(cfg, robot):
     """(lateral [m], heading [rad], distance [m]) of the camera against the docking point, as
-    ``autocharge.evaluation``: station-frame y, wrap(yaw - pi), x - distance_min."""
+    ``autocharge.sim.judge``: station-frame y, wrap(yaw - pi), x - distance_min."""
     cam = compose(robot, Pose2D(cfg.camera_x, 0.0, 0.0))
     return cam.y, wrap_angle(cam.yaw - math.pi), cam.x - cfg.distance_min
 

@@ -29,7 +29,8 @@ from typing import Dict
 
 import yaml
 
-from autocharge import geometry, tag_image
+from autocharge import geometry
+from autocharge.perception import tag_image
 from autocharge.config import ConfigError, check
 from autocharge.robot_model import from_urdf, package_file, package_station
 

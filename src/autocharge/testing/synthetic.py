@@ -1,6 +1,6 @@
 """Test images of a printed tag at a known pose, made independently of the simulation.
 
-The tag picture is autocharge.tag_image's (the marker's cells plus a white margin of one cell),
+The tag picture is autocharge.perception.tag_image's (the marker's cells plus a white margin of one cell),
 as printed: a flat sheet. A pinhole camera ``K`` sees it at the pose ``T_optical_tag``; the
 picture is mapped into the image by the exact plane-to-image homography, sampled
 ``supersampling`` x ``supersampling`` times per pixel (nearest cell, so every sample is exactly
@@ -24,7 +24,7 @@ import math
 import cv2
 import numpy as np
 
-from autocharge import tag_image
+from autocharge.perception import tag_image
 
 WIDTH, HEIGHT = 640, 480           # [px] default image
 HFOV = math.radians(60.0)          # [rad] default horizontal field of view

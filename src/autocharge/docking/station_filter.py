@@ -1,14 +1,14 @@
 """The station's pose in the odom frame, filtered over tag measurements and carried by odometry.
 
 Each measurement (distance d [m], angle theta [rad], orientation epsilon [rad], conventions in
-``autocharge.extraction``) gives the pose of the station relative to the robot; mapped into
+``autocharge.docking.measurement``) gives the pose of the station relative to the robot; mapped into
 odom with the robot's odometry pose at the measurement's stamp, it is blended into the estimate.
 Between measurements the estimate stays fixed in odom, so the robot's pose relative to the
 station follows from odometry alone while the tag is out of view (the last centimetres, short
 losses, manoeuvres that turn the camera away). In the spirit of opennav_docking's
 ``PoseFilter(coef, timeout)``.
 
-Station frame (as ``autocharge.evaluation``): on the floor below the tag centre, x along the
+Station frame (as ``autocharge.sim.judge``): on the floor below the tag centre, x along the
 tag's outward normal, y along the tag's x axis, z up. From the definitions of d, theta and
 epsilon, the camera sits at ``(d cos theta, d sin theta)`` in it with heading
 ``pi + epsilon`` (pi = facing the tag squarely); base_link is ``camera_x`` behind the camera.

@@ -2,9 +2,9 @@
 
 ``DockingTasks`` turns a goal (a dock id from the dock database, a time limit) into a ``Task``:
 the goal's dock (a ``CameraTagDock``, the dock interface) and a controller with the interface
-``update(t, measurement, odom_pose, charging) -> autocharge.smooth_docking.Command``: the smooth
-controller (``autocharge.smooth_docking``), the thesis's (``autocharge.thesis_docking``) or the
-undocking (``autocharge.undocking``). Geometry comes from the dock database: the docking and
+``update(t, measurement, odom_pose, charging) -> autocharge.docking.smooth.Command``: the smooth
+controller (``autocharge.docking.smooth``), the thesis's (``autocharge.docking.thesis``) or the
+undocking (``autocharge.docking.undocking``). Geometry comes from the dock database: the docking and
 staging distances, the tag's id and size.
 
 ``DockingRunner`` owns the contract the lockstep simulation relies on: exactly one Command per
@@ -23,7 +23,7 @@ resumes; time going back (a frame stamped before the task's last cycle, or the c
 its measurements and time limits belong to the old time line.
 
 Every way a task ends is an ``Outcome`` with a code: ``none`` on success, else the ``code`` of
-the typed failure (``autocharge.smooth_docking.DockingError`` and its subclasses, plus
+the typed failure (``autocharge.docking.smooth.DockingError`` and its subclasses, plus
 ``dock_not_in_db`` and ``cancelled`` here). The ROS layer maps codes to result constants.
 """
 import dataclasses
@@ -31,28 +31,31 @@ import math
 from typing import NamedTuple, Optional
 
 from autocharge.config import ConfigError, check
-from autocharge.dock_interface import CameraTagDock
-from autocharge.smooth_docking import (CHARGING, DOCKED, FAILED, Command, DockingError,
-                                       FailedToDetectDock, SmoothDockingController)
-from autocharge.thesis_docking import ThesisDocking
-from autocharge import docking as thesis, smooth_docking, undocking
-from autocharge.undocking import UNDOCKED, Undocking
+from autocharge.docking.dock import CameraTagDock
+from autocharge.docking.smooth import SmoothDockingController
+from autocharge.docking.types import (CHARGING, DOCKED, FAILED, Command, DockingError,
+                                      FailedToDetectDock)
+from autocharge.docking.thesis import ThesisDocking
+from autocharge.docking import two_phase as thesis
+from autocharge.docking import smooth
+from autocharge.docking import undocking
+from autocharge.docking.undocking import UNDOCKED, Undocking
 
 IDLE = "idle"
 CONTROLLERS = ("thesis", "smooth")
 SUCCESS_STATES = (DOCKED, CHARGING, UNDOCKED)
-FINAL_STATES = SUCCESS_STATES + (FAILED,)
+TASK_FINAL_STATES = SUCCESS_STATES + (FAILED,)
 
 # what each controller state means to a client (the action feedback's state names)
 FEEDBACK_STATES = {
-    smooth_docking.SEARCHING: "initial_perception", thesis.WAITING: "initial_perception",
+    smooth.SEARCHING: "initial_perception", thesis.WAITING: "initial_perception",
     undocking.INITIAL_PERCEPTION: "initial_perception",
-    smooth_docking.STAGING: "controlling", smooth_docking.APPROACH: "controlling",
+    smooth.STAGING: "controlling", smooth.APPROACH: "controlling",
     thesis.PHASE1: "controlling", thesis.PHASE2: "controlling",
     thesis.TAG_LOST: "controlling", undocking.UNDOCKING: "controlling",
     undocking.WAITING_FOR_CHARGE_END: "controlling",
-    smooth_docking.RETRY: "retry",
-    smooth_docking.WAITING_FOR_CHARGE: "wait_for_charge",
+    smooth.RETRY: "retry",
+    smooth.WAITING_FOR_CHARGE: "wait_for_charge",
 }
 
 
@@ -114,7 +117,7 @@ class Task:
         self.measurement = self.dock.refined_pose(t, tags, odom_pose)
         cmd = self.controller.update(t, self.measurement, odom_pose, self.dock.is_charging(t))
         self.last = cmd
-        if cmd.state in FINAL_STATES:
+        if cmd.state in TASK_FINAL_STATES:
             self.finish(Outcome(True, "none", cmd.retries, cmd.message) if cmd.error is None
                         else failure(cmd.error, cmd.retries))
         return cmd
@@ -130,7 +133,7 @@ class Task:
 
 
 class DockingTasks:
-    """Builds Tasks from goals. ``docks``: dict id -> autocharge.docks.Dock; ``controller``:
+    """Builds Tasks from goals. ``docks``: dict id -> autocharge.docking.database.Dock; ``controller``:
     "thesis" or "smooth"; the cores' configs; ``charging``: the ChargingSignal (None: none).
     Every dock's controller config is built (and so validated) here, once."""
 

@@ -7,7 +7,7 @@ station type or sensor is a new class with the same methods, not an edit of a co
 thesis's 4.2.1 measurement of distance, angle and orientation), charging read from the robot's
 battery state (sensor_msgs/BatteryState in ROS, the same topic in simulation and on the robot).
 
-Frames: the dock's station frame of ``autocharge.docks`` (floor below the tag centre, x along the
+Frames: the dock's station frame of ``autocharge.docking.database`` (floor below the tag centre, x along the
 tag's outward normal, z up); robot poses are base_link's Pose2D in that frame, odometry poses
 base_link's Pose2D in odom. Time ``t`` [s] is on the clock of the camera stamps.
 """
@@ -18,12 +18,12 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from autocharge import tag_image
+from autocharge.perception import tag_image
 from autocharge.config import check
-from autocharge.extraction import DistanceAngleExtractor, ExtractionConfig, InvalidPose
+from autocharge.docking.measurement import DistanceAngleExtractor, ExtractionConfig, InvalidPose
 from autocharge.geometry import Pose2D, compose
 from autocharge.robot_model import package_robot
-from autocharge.smooth_docking import TagMeasurement
+from autocharge.docking.types import TagMeasurement
 
 
 class ChargingSignal:
@@ -66,7 +66,7 @@ class TagObservation(NamedTuple):
 
 
 class CameraTagDock:
-    """A charging station with a tag on its face. ``dock`` is its autocharge.docks.Dock entry,
+    """A charging station with a tag on its face. ``dock`` is its autocharge.docking.database.Dock entry,
     ``extraction`` the thesis 4.2.1 measurement's parameters, ``charging`` a ChargingSignal
     (None: no charging signal), ``camera_x`` [m] the camera ahead of base_link (None: urdf/robot.urdf's),
     ``docked_threshold`` [m] how near the docking point counts as docked."""

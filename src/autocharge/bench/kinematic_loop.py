@@ -18,13 +18,13 @@ from typing import List, NamedTuple
 import numpy as np
 
 from autocharge.config import check
-from autocharge.docking import DockingController
-from autocharge.extraction import DistanceAngle
+from autocharge.docking.two_phase import DockingController
+from autocharge.docking.measurement import DistanceAngle
 from autocharge.geometry import Pose2D, compose, wrap_angle
 from autocharge.kinematics import arc_step, body_twist, wheel_speeds
-from autocharge.pose_filter import base_in_station
+from autocharge.docking.station_filter import base_in_station
 from autocharge.robot_model import from_urdf, package_robot
-from autocharge.smooth_docking import FINAL_STATES, TagMeasurement
+from autocharge.docking.types import FINAL_STATES, TagMeasurement
 
 # corners of the robot's footprint in base_link [m]: chassis and wheel tyres of urdf/robot.urdf
 FOOTPRINT = package_robot().footprint()
@@ -144,7 +144,7 @@ class LoopCommand(NamedTuple):
 
 
 class ThesisLoop:
-    """The thesis controller (autocharge.docking) behind run_docking's interface, with the
+    """The thesis controller (autocharge.docking.two_phase) behind run_docking's interface, with the
     docking node's rule: a frame without the tag holds the last command until tag_timeout."""
 
     def __init__(self, config=None):
@@ -228,7 +228,7 @@ def run_docking(controller, start, config=None, seed=0, time_limit=120.0, settle
 
 
 def _true_errors(world, distance_min):
-    """(lateral [m], heading [rad], distance [m]) of the true camera, as autocharge.evaluation."""
+    """(lateral [m], heading [rad], distance [m]) of the true camera, as autocharge.sim.judge."""
     cam = world.camera()
     return cam.y, wrap_angle(cam.yaw - math.pi), cam.x - distance_min
 
@@ -236,7 +236,7 @@ def _true_errors(world, distance_min):
 def start_pose(distance, theta, bearing, camera_x=None):
     """base_link pose (station frame) for a camera ``distance`` [m] from the tag at ``theta``
     [rad] off its perpendicular line, the tag at ``bearing`` [rad] in the image (epsilon =
-    theta - bearing, as ``autocharge.benchmark``); ``camera_x`` [m] None: urdf/robot.urdf's."""
+    theta - bearing, as ``autocharge.bench.envelope``); ``camera_x`` [m] None: urdf/robot.urdf's."""
     if camera_x is None:
         camera_x = package_robot().camera_x
     return base_in_station(DistanceAngle(distance, theta, theta - bearing), camera_x)

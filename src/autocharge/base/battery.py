@@ -2,7 +2,7 @@
 a charger is connected, for the real robot, whose firmware publishes only the voltage.
 
 The charge is read off a straight line from ``voltage_empty`` (0) to ``voltage_full`` (1), the
-same line autocharge.charging.Battery uses in the simulation. A charger is seen by the step it
+same line autocharge.sim.charger.Battery uses in the simulation. A charger is seen by the step it
 puts on the terminal voltage (the simulated pad lifts it by ``charge_voltage_rise`` = 0.2 V):
 CHARGING once the voltage has risen by ``rise_threshold`` above its minimum of the last
 ``window`` seconds; back to DISCHARGING once it has fallen by ``rise_threshold`` below its
@@ -25,7 +25,7 @@ FULL = "full"
 
 @dataclasses.dataclass
 class BatteryMonitorConfig:
-    voltage_empty: float = 6.6        # [V] pack voltage at 0 % (2S lithium, charging.py's line)
+    voltage_empty: float = 6.6        # [V] pack voltage at 0 % (2S lithium, autocharge.sim.charger's line)
     voltage_full: float = 8.4         # [V] pack voltage at 100 %
     charge_voltage_rise: float = 0.2  # [V] a connected charger lifts the terminal voltage by this
     rise_threshold: float = 0.1       # [V] rise over the recent minimum that means charging, and

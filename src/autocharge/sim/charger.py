@@ -1,7 +1,7 @@
 """Wireless charging in the simulation (no ROS): when does the robot charge, and its battery.
 
 The thesis ends with the robot "above the virtual charging station" (chapter 6); here that
-station is real: a floor pad per dock (autocharge.docks) and a receiver under the robot
+station is real: a floor pad per dock (autocharge.docking.database) and a receiver under the robot
 (``charging_link``). The robot charges while the receiver's centre is within ``tolerance`` of
 the pad's centre (radial, in the floor plane), its heading within ``heading_tolerance`` of
 facing the tag squarely, and it stands still: what a wireless charger's alignment window

@@ -34,7 +34,7 @@ from rosbags.rosbag1 import Reader, ReaderError
 from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
 
 from autocharge import geometry
-from autocharge.docks import load_docks, package_docks, station_outline
+from autocharge.docking.database import load_docks, package_docks, station_outline
 from autocharge.robot_model import package_file, package_robot, package_station
 
 # The stations are where the dock database (config/docks.yaml, ``--docks``) puts them, their

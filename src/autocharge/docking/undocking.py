@@ -3,7 +3,7 @@
 The station's pose in odom comes from the docking that brought the robot here (``station``),
 or, without one, from ``initial_measurements`` tag measurements taken standing still (the tag
 is in view from the docking point). Then the robot reverses with the smooth control law of
-``autocharge.smooth_docking`` (the law for the robot turned round) towards the staging pose
+``autocharge.docking.smooth`` (the law for the robot turned round) towards the staging pose
 projected ``target_projection`` beyond it, slowing with the distance left (``approach_gain``,
 ``v_creep``), and stops once base_link passes the staging pose's line. It has undocked when
 the charger no longer reports charging (at once without a charging signal); still charging
@@ -13,7 +13,7 @@ fails with FailedToDetectDock, the whole undocking is bounded by ``undock_time_l
 
 States: ``initial_perception``, ``undocking``, ``waiting_for_charge_end``, ``undocked`` (final),
 ``failed`` (final). Same interface as the docking controllers: ``update(t, measurement,
-odom_pose, charging) -> autocharge.smooth_docking.Command``.
+odom_pose, charging) -> autocharge.docking.smooth.Command``.
 """
 import math
 from dataclasses import dataclass
@@ -21,13 +21,14 @@ from typing import Optional
 
 from autocharge.config import check
 from autocharge.geometry import Pose2D, all_finite, compose, inverse
-from autocharge.pose_filter import PoseFilterConfig, StationPoseFilter
-from autocharge.smooth_docking import (FAILED, Command, DockingTimeout, FailedToControl,
-                                       FailedToDetectDock, camera_errors, smooth_command)
+from autocharge.docking.station_filter import PoseFilterConfig, StationPoseFilter
+from autocharge.docking.smooth import camera_errors, smooth_command
+from autocharge.docking.types import (FAILED, Command, DockingTimeout, FailedToControl,
+                                      FailedToDetectDock)
 
 INITIAL_PERCEPTION, UNDOCKING, WAITING_FOR_CHARGE_END, UNDOCKED = (
     "initial_perception", "undocking", "waiting_for_charge_end", "undocked")
-FINAL = (UNDOCKED, FAILED)
+UNDOCKING_FINAL_STATES = (UNDOCKED, FAILED)
 
 
 @dataclass
@@ -69,7 +70,7 @@ class Undocking:
         odom_pose = Pose2D(*odom_pose)
         if self.start_time is None:
             self.start_time = self.state_time = t
-        if self.state not in FINAL and t - self.start_time > cc.undock_time_limit:
+        if self.state not in UNDOCKING_FINAL_STATES and t - self.start_time > cc.undock_time_limit:
             self._fail(DockingTimeout("not undocked within %.0f s" % cc.undock_time_limit))
         if self.state == INITIAL_PERCEPTION:
             self._perceive(t, measurement)

@@ -1,5 +1,5 @@
 """One simulated docking run as a child process: roslaunch of launch/sim_docking.launch with
-its own ROS master on a reserved port (autocharge.masterport), so several runs can go at once.
+its own ROS master on a reserved port (autocharge.bench.masterport), so several runs can go at once.
 Shared by ``run_demo`` and ``benchmark`` (no rospy here: it only starts processes)."""
 import datetime
 import glob
@@ -12,10 +12,10 @@ import threading
 import time
 from typing import NamedTuple
 
-from autocharge.masterport import MasterPort
+from autocharge.bench.masterport import MasterPort
 from autocharge.robot_model import package_file
 
-POLL = 0.2  # [s] wall clock between two looks at the run
+RUN_POLL = 0.2  # [s] wall clock between two looks at the run
 STOP_GRACE = 30.0  # [s] wall clock roslaunch gets to stop its nodes before it is killed
 
 
@@ -180,7 +180,7 @@ def _watch(launch, result_file, started_file, log_dir, output, deadline, teardow
     proc = launch.proc
     while True:
         try:
-            proc.wait(timeout=POLL)
+            proc.wait(timeout=RUN_POLL)
             launch.done()
             return _end("result" if _result_written(result_file) else "ended", started_file,
                         log_dir, output)

@@ -1,6 +1,6 @@
 """The Monte-Carlo docking benchmark's runner (``rosrun autocharge benchmark``): no rospy here,
-it starts one roslaunch of launch/sim_docking.launch per attempt (autocharge.simrun), each with
-its own ROS master, in parallel processes, and summarises them (autocharge.benchmark).
+it starts one roslaunch of launch/sim_docking.launch per attempt (autocharge.bench.launch), each with
+its own ROS master, in parallel processes, and summarises them (autocharge.bench.envelope).
 
 Runs are in lockstep, so an attempt's result does not depend on the machine's load or on which
 other attempts run beside it: a run split into shards (``--shard K/N``, on as many machines) and
@@ -20,10 +20,10 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
-from autocharge import benchmark as bm
-from autocharge.docks import load_docks, station_outline
+from autocharge.bench import envelope as bm
+from autocharge.docking.database import load_docks, station_outline
 from autocharge.robot_model import package_file
-from autocharge.simrun import launch_retrying, log_problems, stop_all, stop_on_sigterm
+from autocharge.bench.launch import launch_retrying, log_problems, stop_all, stop_on_sigterm
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -92,7 +92,7 @@ def run_attempt(i, pose, a, out, teardown):
 
 def check_logs(r, out):
     """Record in attempt result ``r`` (and its JSON) what its last try's logs show that a run
-    ending as designed must not (autocharge.simrun.log_problems); none for an attempt that
+    ending as designed must not (autocharge.bench.launch.log_problems); none for an attempt that
     never reached the docking."""
     folder = os.path.join(out, "log", "%03d" % r["attempt"], "try%d" % r.get("retries", 0))
     r["log_problems"] = [] if r["result"] == bm.INFRASTRUCTURE else log_problems(folder)

@@ -20,10 +20,10 @@ from typing import List, NamedTuple
 import numpy as np
 
 from autocharge.config import ConfigError, check
-from autocharge.docks import first_dock, package_docks
-from autocharge.extraction import DistanceAngle
+from autocharge.docking.database import first_dock, package_docks
+from autocharge.docking.measurement import DistanceAngle
 from autocharge.geometry import Pose2D, compose, inverse, wrap_angle
-from autocharge.pose_filter import base_in_station
+from autocharge.docking.station_filter import base_in_station
 from autocharge.robot_model import from_urdf
 
 
@@ -69,7 +69,7 @@ class StartPose(NamedTuple):
 def pose_from_relation(env, distance, theta, epsilon):
     """base_link pose in world for a camera at ``distance`` [m] and position bearing
     ``theta`` [rad] from the tag, the robot at orientation ``epsilon`` [rad] (0: facing the
-    tag squarely; conventions of autocharge.extraction, in the station frame)."""
+    tag squarely; conventions of autocharge.docking.measurement, in the station frame)."""
     p = compose(env.station, base_in_station(DistanceAngle(distance, theta, epsilon), env.camera_x))
     return StartPose(p.x, p.y, p.yaw)
 

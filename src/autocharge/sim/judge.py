@@ -12,7 +12,7 @@ pad centre.
 
 Success is physical: the robot charges (the simulation's pad says so from ground truth) for
 ``charge_confirm_time``. A robot the controller stopped elsewhere is docked_not_charging; the
-thesis's own criterion, "stopped", stays visible as ``Outcome.docked``.
+thesis's own criterion, "stopped", stays visible as ``Verdict.docked``.
 """
 import math
 from dataclasses import dataclass
@@ -43,7 +43,7 @@ class EvaluationConfig:
             setattr(self, name, check(name, getattr(self, name), 0.0, low_open=True))
 
 
-class Outcome(NamedTuple):
+class Verdict(NamedTuple):
     result: str               # CHARGED or one of the failure reasons
     lateral_error: float      # [m]
     heading_error: float      # [rad]
@@ -67,7 +67,7 @@ class Outcome(NamedTuple):
 
 class DockEvaluator:
     """Feed ``update()`` with the true camera pose in the station frame; it returns an
-    Outcome once the run has ended (and the same Outcome afterwards), else None."""
+    Verdict once the run has ended (and the same Verdict afterwards), else None."""
 
     def __init__(self, config=None):
         self.config = config or EvaluationConfig()
@@ -78,7 +78,7 @@ class DockEvaluator:
         self.tag_lost_since = None      # [s]
         self.charging_since = None      # [s]
         self.stopped_since = None       # [s] stopped for good and not charging
-        self.outcome = None             # type: Optional[Outcome]
+        self.outcome = None             # type: Optional[Verdict]
 
     def errors(self, x, y, yaw):
         """(lateral [m], heading [rad], distance [m]) errors of a camera pose in the station frame."""
@@ -123,7 +123,7 @@ class DockEvaluator:
         if result is None:
             return None
         lateral, heading, distance = self.errors(x, y, yaw)
-        self.outcome = Outcome(result, lateral, heading, distance, elapsed, self.path_length,
+        self.outcome = Verdict(result, lateral, heading, distance, elapsed, self.path_length,
                                self.min_clearance, result in (CHARGED, DOCKED_NOT_CHARGING),
                                pad_offset[0], pad_offset[1])
         return self.outcome
