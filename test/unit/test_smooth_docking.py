@@ -12,6 +12,7 @@ from autocharge.docking.measurement import DistanceAngle
 from autocharge.geometry import Pose2D, compose
 from autocharge.docking.station_filter import base_in_station
 from autocharge.robot_model import package_robot
+from autocharge.docking import control_law as law
 from autocharge.docking import smooth as sd
 from autocharge.docking.types import TagMeasurement
 from autocharge.perception.tag_image import physical_size
@@ -25,50 +26,50 @@ CFG = sd.SmoothDockingConfig()  # defaults: k_phi 3, k_delta 2, beta 0.4, lambda
 def test_polar_coordinates_and_curvature_by_hand():
     # robot at the origin facing +x, target at (1, 1) facing +x: line of sight 45 deg,
     # r = sqrt(2), phi = 0 - 45 deg, delta = 0 - 45 deg
-    p = sd.egocentric_polar(Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, 1.0, 0.0))
+    p = law.egocentric_polar(Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, 1.0, 0.0))
     assert p == pytest.approx((math.sqrt(2), -math.pi / 4, -math.pi / 4), abs=TOL)
     # kappa = -1/r [k2 (delta - atan(-k1 phi)) + (1 + k1 / (1 + (k1 phi)^2)) sin delta]
     #   atan(3 pi/4) = 1.169422; k2 term = 2 (-0.785398 - 1.169422) = -3.909640
     #   (3 pi/4)^2 = 5.551652; (1 + 3 / 6.551652) sin(-pi/4) = 1.457899 * -0.707107 = -1.030891
     #   kappa = (3.909640 + 1.030891) / 1.414214 = 3.493484 1/m: turn left, towards the target
-    assert sd.curvature(p, 3.0, 2.0) == pytest.approx(3.493484, abs=TOL)
+    assert law.curvature(p, 3.0, 2.0) == pytest.approx(3.493484, abs=TOL)
 
 
 def test_speed_falls_with_curvature_and_w_follows_it():
     # v = 0.15 / (1 + 0.4 * 3.493484^2) = 0.15 / 5.881752 = 0.025503 m/s (r / slowdown > 1,
     # inside [0.02, 0.15]); w = kappa v = 0.089093 rad/s
-    v, w = sd.smooth_command(CFG, Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, 1.0, 0.0))
+    v, w = law.smooth_command(CFG, Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, 1.0, 0.0))
     assert (v, w) == pytest.approx((0.025503, 0.089093), abs=TOL)
     # mirrored target: the same speed, the other turn
-    v, w = sd.smooth_command(CFG, Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, -1.0, 0.0))
+    v, w = law.smooth_command(CFG, Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, -1.0, 0.0))
     assert (v, w) == pytest.approx((0.025503, -0.089093), abs=TOL)
 
 
 def test_angular_limit_keeps_the_curvature():
     cfg = sd.SmoothDockingConfig(w_max=0.05)
-    v, w = sd.smooth_command(cfg, Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, 1.0, 0.0))
+    v, w = law.smooth_command(cfg, Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, 1.0, 0.0))
     # w capped at 0.05 rad/s, v = w / kappa = 0.05 / 3.493484 = 0.014312 m/s
     assert (v, w) == pytest.approx((0.014312, 0.05), abs=TOL)
 
 
 def test_straight_on_the_target_line_full_speed_slowing_near_it():
     origin = Pose2D(0.0, 0.0, 0.0)
-    assert sd.smooth_command(CFG, origin, Pose2D(1.0, 0.0, 0.0)) == pytest.approx((0.15, 0.0), abs=TOL)
+    assert law.smooth_command(CFG, origin, Pose2D(1.0, 0.0, 0.0)) == pytest.approx((0.15, 0.0), abs=TOL)
     # r = 0.1 m < slowdown radius 0.25 m: v = 0.15 * 0.1 / 0.25 = 0.06 m/s
-    assert sd.smooth_command(CFG, origin, Pose2D(0.1, 0.0, 0.0)) == pytest.approx((0.06, 0.0), abs=TOL)
+    assert law.smooth_command(CFG, origin, Pose2D(0.1, 0.0, 0.0)) == pytest.approx((0.06, 0.0), abs=TOL)
     # a cap on v (the final approach's) keeps w = kappa v = 0
-    v, w = sd.smooth_command(CFG, origin, Pose2D(1.0, 0.0, 0.0), v_cap=0.03)
+    v, w = law.smooth_command(CFG, origin, Pose2D(1.0, 0.0, 0.0), v_cap=0.03)
     assert (v, w) == pytest.approx((0.03, 0.0), abs=TOL)
 
 
 def test_backward_is_the_law_of_the_robot_turned_round():
     # target 1 m behind, same heading: straight back at full speed
-    v, w = sd.smooth_command(CFG, Pose2D(0.0, 0.0, 0.0), Pose2D(-1.0, 0.0, 0.0), backward=True)
+    v, w = law.smooth_command(CFG, Pose2D(0.0, 0.0, 0.0), Pose2D(-1.0, 0.0, 0.0), backward=True)
     assert (v, w) == pytest.approx((-0.15, 0.0), abs=TOL)
     # target behind and to the left, (-1, 1): the turned-round robot (heading pi) sees it as
     # the (1, -1) case of the forward test, mirrored: kappa' = -3.493484 for it; the same yaw
     # rate w = kappa' v, v = -0.025503 m/s
-    v, w = sd.smooth_command(CFG, Pose2D(0.0, 0.0, 0.0), Pose2D(-1.0, 1.0, 0.0), backward=True)
+    v, w = law.smooth_command(CFG, Pose2D(0.0, 0.0, 0.0), Pose2D(-1.0, 1.0, 0.0), backward=True)
     assert (v, w) == pytest.approx((-0.025503, -0.089093), abs=TOL)
 
 
@@ -78,30 +79,30 @@ def test_field_of_view_clamp_by_hand():
     limit = CFG.bearing_limit(1.0)
     assert limit == pytest.approx(1.0472 / 2 - 0.07 - math.atan(0.09375), abs=TOL)
     robot = base_in_station(DistanceAngle(1.0, 0.0, -limit), CFG.camera_x)  # epsilon = -b
-    d, b = sd.tag_view(CFG, robot)
+    d, b = law.tag_view(CFG, robot)
     assert (d, b) == pytest.approx((1.0, limit), abs=TOL)
     # db/dt = v sin(b) / d - w (1 + c cos(b) / d): turning clockwise (w < 0) pushes the tag out.
     # At b = limit, w >= v sin(b) / d / (1 + c cos b / d) = 0.1 * 0.352390 / 1.037434 = 0.033967
-    assert sd.keep_in_view(CFG, robot, 0.1, -0.3) == pytest.approx(0.033967, abs=TOL)
+    assert law.keep_in_view(CFG, robot, 0.1, -0.3) == pytest.approx(0.033967, abs=TOL)
     # a turn towards the tag is left alone
-    assert sd.keep_in_view(CFG, robot, 0.1, 0.2) == pytest.approx(0.2, abs=TOL)
+    assert law.keep_in_view(CFG, robot, 0.1, 0.2) == pytest.approx(0.2, abs=TOL)
 
 
 def test_camera_errors_as_the_evaluation():
     # base 0.29 m from the tag plane, 10 mm to the tag's +x side, heading pi + 0.02:
     # camera 0.04 ahead: x = 0.29 - 0.04 cos(0.02), y = 0.01 - 0.04 sin(0.02)
-    lateral, heading, distance = sd.camera_errors(CFG, Pose2D(0.29, 0.01, math.pi + 0.02))
+    lateral, heading, distance = law.camera_errors(CFG, Pose2D(0.29, 0.01, math.pi + 0.02))
     assert lateral == pytest.approx(0.01 - 0.04 * math.sin(0.02), abs=TOL)
     assert heading == pytest.approx(0.02, abs=TOL)
     assert distance == pytest.approx(0.29 - 0.04 * math.cos(0.02) - 0.25, abs=TOL)
 
 
 def test_prediction_from_the_staging_pose_ends_within_tolerance():
-    p = sd.predict(CFG, CFG.staging_pose())
+    p = law.predict(CFG, CFG.staging_pose())
     assert p.reached
     assert abs(p.lateral_error) < 1e-4 and abs(p.heading_error) < 1e-4
     # 1 m off the line at 1 m the tag would have to leave the image: not reached
-    assert not sd.predict(CFG, Pose2D(1.0, 1.0, math.pi)).reached
+    assert not law.predict(CFG, Pose2D(1.0, 1.0, math.pi)).reached
 
 
 @pytest.mark.parametrize("kwargs", [

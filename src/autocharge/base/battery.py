@@ -17,10 +17,10 @@ import math
 
 from autocharge.config import ConfigError, check
 
-UNKNOWN = "unknown"
-DISCHARGING = "discharging"
-CHARGING = "charging"
-FULL = "full"
+STATUS_UNKNOWN = "unknown"
+STATUS_DISCHARGING = "discharging"
+STATUS_CHARGING = "charging"
+STATUS_FULL = "full"
 
 
 @dataclasses.dataclass
@@ -84,19 +84,19 @@ class BatteryMonitor:
             if not self._bad:
                 self._add(float(t), float(voltage))
         if self._bad:
-            return BatteryReading(UNKNOWN, math.nan, math.nan, self._bad)
+            return BatteryReading(STATUS_UNKNOWN, math.nan, math.nan, self._bad)
         if not self._history:
-            return BatteryReading(UNKNOWN, math.nan, math.nan, "no battery voltage yet")
+            return BatteryReading(STATUS_UNKNOWN, math.nan, math.nan, "no battery voltage yet")
         age = t - self._history[-1][0]
         if age > c.stale_timeout:
-            return BatteryReading(UNKNOWN, math.nan, math.nan,
+            return BatteryReading(STATUS_UNKNOWN, math.nan, math.nan,
                                   "no battery voltage for %.1f s" % age)
         v = self._history[-1][1]
         rest = v - c.charge_voltage_rise if self.charging else v  # the charger's lift taken off
         pct = min(1.0, max(0.0, (rest - c.voltage_empty) / (c.voltage_full - c.voltage_empty)))
-        status = DISCHARGING
+        status = STATUS_DISCHARGING
         if self.charging:
-            status = FULL if rest >= c.voltage_full else CHARGING
+            status = STATUS_FULL if rest >= c.voltage_full else STATUS_CHARGING
         return BatteryReading(status, v, pct)
 
     def _rejected(self, voltage):

@@ -22,7 +22,7 @@ from typing import Optional
 from autocharge.config import check
 from autocharge.geometry import Pose2D, all_finite, compose, inverse
 from autocharge.docking.station_filter import PoseFilterConfig, StationPoseFilter
-from autocharge.docking.smooth import camera_errors, smooth_command
+from autocharge.docking.control_law import camera_errors, smooth_command
 from autocharge.docking.types import (FAILED, Command, DockingTimeout, FailedToControl,
                                       FailedToDetectDock)
 

@@ -34,6 +34,7 @@ import numpy as np
 
 from autocharge import geometry
 from autocharge.perception import tag_image
+from autocharge.perception.corners import edge_line_corners, undistort
 from autocharge.config import ConfigError, check
 
 CORNER_REFINEMENTS = ("edge_lines", "subpix")
@@ -173,148 +174,6 @@ def rotation_angle(r_a, r_b):
     return float(math.acos(max(-1.0, min(1.0, c))))
 
 
-def _undistort(points, K, D):
-    """Image points (N x 2) [px] as the ideal pinhole K would see them (unchanged if D is 0)."""
-    if not D.any():
-        return points
-    return cv2.undistortPoints(points.reshape(-1, 1, 2), K, D, P=K).reshape(-1, 2)
-
-
-def _distort(points, K, D):
-    """Inverse of _undistort: ideal pinhole points (N x 2) [px] into the distorted image."""
-    if not D.any():
-        return points
-    rays = np.column_stack([points, np.ones(len(points))]) @ np.linalg.inv(K).T
-    return cv2.projectPoints(rays, np.zeros(3), np.zeros(3), K, D)[0].reshape(-1, 2)
-
-
-def _line_fits(starts, labels, major, minor, weights):
-    """Least-squares minor = a + b major over each run of points (run i starts at starts[i];
-    ``labels`` gives each point's run; weights 0/1). Returns (a, b, residual variance [px^2],
-    count); count < 3 marks a line that could not be fitted."""
-    wm = weights * major
-    n, sr, srr, sx, srx = np.add.reduceat(
-        np.stack([weights, wm, wm * major, weights * minor, wm * minor]), starts, axis=1)
-    det = n * srr - sr * sr
-    good = (n >= 3) & (det > 1e-9)
-    b = np.where(good, n * srx - sr * sx, 0.0) / np.where(good, det, 1.0)
-    a = np.where(good, sx - b * sr, 0.0) / np.maximum(n, 1.0)
-    resid = minor - a[labels] - b[labels] * major
-    var = np.add.reduceat(weights * resid * resid, starts) / np.maximum(n - 2.0, 1.0)
-    return a, b, var, np.where(good, n, 0.0)
-
-
-def edge_line_corners(gray, corners, K=None, D=None, cells=8, iterations=1, max_rows=40):
-    """Corners (4 x 2) [px] of the black square re-estimated from its edges, and their noise
-    [px] (per coordinate), or None when an edge cannot be fitted.
-
-    ``corners`` (TL, TR, BR, BL, e.g. cv2.aruco's, within about a pixel) give each edge's rough
-    place. Along an edge, every pixel row (an edge steeper than 45 deg) or column crosses it
-    (at most ``max_rows`` of them, evenly spread); across a window of 2m + 1 pixels there, the
-    differences of neighbouring pixels stepping down into the dark square (steps the other
-    way, from the inner cells or the margin's outer edge, count 0) weigh the half-pixel
-    positions between them: their weighted mean is where the intensity step sits. For an edge
-    of any blur that is symmetric across it, and for the box-filtered step of a camera pixel,
-    that is the edge itself. Rows within m + 2 px of a corner are left out (the other edge and
-    the corner's rounding). A line is fitted through these points, the windows re-centred on
-    it ``iterations`` times (the first pass, around the rough corners, one pixel wider), and
-    adjacent lines intersected. With lens distortion (``K``, ``D``) the points are undistorted
-    before the final fit and the corners distorted back. The window m is 1..3 px, less than
-    half a cell (``cells`` across the square), so it holds one edge.
-    """
-    c = np.asarray(corners, dtype=np.float64).reshape(4, 2)
-    pts = c.tolist()
-    h, w = gray.shape
-    cx, cy = sum(p[0] for p in pts) / 4.0, sum(p[1] for p in pts) / 4.0
-    sides = [math.hypot(pts[i - 3][0] - pts[i][0], pts[i - 3][1] - pts[i][1]) for i in range(4)]
-    m = int(min(3, max(1, math.floor(0.125 * sum(sides) / cells))))
-    if min(sides) < 4.0:
-        return None
-    # per edge, in its (major, minor) axes: major the image axis it runs along (v for a
-    # steep edge, whose rows cross it), minor the other; the flat pixel index is
-    # major * stride_major + minor * stride_minor
-    vertical, lines0, rows, per_edge = [], [], [], []
-    for i in range(4):
-        (x0, y0), (x1, y1) = pts[i], pts[i - 3]
-        vert = abs(y1 - y0) >= abs(x1 - x0)
-        a0, b0, a1, b1 = (y0, x0, y1, x1) if vert else (x0, y0, x1, y1)
-        slope = (b1 - b0) / (a1 - a0)
-        c_major, c_minor = (cy, cx) if vert else (cx, cy)
-        inside = 1.0 if c_minor > b0 + (c_major - a0) * slope else -1.0   # towards the centre
-        lo, hi = math.ceil(min(a0, a1) + m + 2), math.floor(max(a0, a1) - m - 2)
-        if hi - lo < 2:
-            return None
-        n = int(min(hi - lo + 1, max_rows))    # evenly spread, whole pixels apart
-        rows.append(lo + np.rint(np.arange(n) * ((hi - lo) / (n - 1.0))))
-        vertical.append(vert)
-        lines0.append((b0 - a0 * slope, slope))
-        per_edge.append((w if vert else 1, 1 if vert else w, h if vert else w,
-                         w if vert else h, inside))
-    counts = [len(r) for r in rows]
-    labels = np.repeat(np.arange(4), counts)
-    starts = np.cumsum(counts) - counts
-    major = np.concatenate(rows)
-    stride_major, stride_minor, major_end, limit, sign = (
-        np.repeat(np.array(col, dtype=float if j == 4 else np.intp), counts)
-        for j, col in enumerate(zip(*per_edge)))
-    inside_rows = (major >= 0) & (major < major_end)
-    base_major = np.clip(major, 0, major_end - 1).astype(np.intp) * stride_major
-    a, b = (np.array(col) for col in zip(*lines0))
-    minor = a[labels] + b[labels] * major
-    pixels = gray.ravel()
-    sign = sign[:, None]
-    for it in range(iterations + 1):
-        # the first pass, around the rough corners, looks one pixel further to each side
-        half = m + 1 if it == 0 else m
-        offsets = np.arange(-half, half + 1)
-        mids = offsets[:-1] + 0.5                        # between neighbouring pixels
-        window = offsets * stride_minor[:, None]
-        base = np.rint(minor).astype(np.intp)
-        valid = inside_rows & (base >= half) & (base < limit - half)
-        base[~valid] = half
-        vals = pixels.take((base_major + base * stride_minor)[:, None] + window)
-        g = np.diff(vals.astype(np.float32), axis=1) * sign
-        np.minimum(g, 0.0, out=g)                   # steps towards the dark inside are < 0
-        step = g.sum(axis=1)
-        pos = base + (g @ mids) / np.minimum(step, -1e-6)
-        # a row whose step is weak crosses no clean edge (a corner, occlusion, the image edge)
-        mean_step = (np.add.reduceat(step * valid, starts)
-                     / np.maximum(np.add.reduceat(valid.astype(float), starts), 1.0))
-        keep = (valid & (step < 0.5 * mean_step[labels])).astype(np.float64)
-        a, b, var, n = _line_fits(starts, labels, major, pos, keep)
-        if n.min() < 3:
-            return None
-        minor = a[labels] + b[labels] * major
-    if K is not None and D is not None and np.any(D):
-        vert = np.repeat(vertical, counts)
-        image_pts = np.where(vert[:, None], np.column_stack([pos, major]),
-                             np.column_stack([major, pos]))
-        und = _undistort(image_pts, K, D)
-        und_major, und_minor = np.where(vert, und[:, 1], und[:, 0]), np.where(vert, und[:, 0],
-                                                                             und[:, 1])
-        a, b, var, n = _line_fits(starts, labels, und_major, und_minor, keep)
-        if n.min() < 3:
-            return None
-    # lines (lu, lv, -a) . (u, v, 1) = 0 from minor = a + b major; corner i = edges i - 1, i
-    coef = [(1.0, -bi, -ai) if vert else (-bi, 1.0, -ai)
-            for vert, ai, bi in zip(vertical, a.tolist(), b.tolist())]
-    out = []
-    for i in range(4):
-        (pu, pv, pc), (lu, lv, lc) = coef[i - 1], coef[i]
-        den = pu * lv - pv * lu
-        if abs(den) < 1e-12:
-            return None
-        out.append(((pv * lc - pc * lv) / den, (pc * lu - pu * lc) / den))
-    out = np.array(out)
-    if K is not None and D is not None:
-        out = _distort(out, K, D)
-    if not np.all(np.isfinite(out)) or np.max(np.abs(out - c)) > 3.0:
-        return None
-    # a fitted line's end is known to 2 sigma / sqrt(n) of its points' scatter
-    sigma = float(np.sqrt(np.mean(4.0 * var / n)))
-    return out, sigma
-
-
 def _jacobian(rot, t, points, K):
     """8 x 6 derivative of the 4 projected corners (u0, v0, u1, ...) [px] by the pose (x, y, z
     [m], rotation [rad] about the optical axes at the tag origin), as PoseWithCovariance
@@ -436,10 +295,9 @@ class TagDetector:
 
     def _pose(self, marker_id, corners, k, d, corner_sigma, prior):
         """pose_from_corners for checked, finite corners (4 x 2 float) and camera (k, d)."""
-        cfg = self.config
         d_side = corners - corners[[1, 2, 3, 0]]
         det = Detection(marker_id, corners, float(np.sqrt((d_side ** 2).sum(axis=1).min())))
-        ideal = _undistort(corners, k, d)
+        ideal = undistort(corners, k, d)
         try:
             sols = self._solutions(ideal, k)
         except cv2.error as e:
@@ -455,6 +313,14 @@ class TagDetector:
         if not scored:
             det.reason = "no finite pose in front of the camera"
             return det
+        var = self._weigh(det, scored, corner_sigma, prior)
+        self._choose(det, scored, var, k)
+        return det
+
+    def _weigh(self, det, scored, corner_sigma, prior):
+        """Each solution's log-likelihood into scored[i][0] (scored: [0, sse [px^2], rot, t]);
+        returns the corner noise variance [px^2] used."""
+        cfg = self.config
         # corner noise: the edge fits' scatter over the floor, or what the better solution's
         # residuals show (8 coordinates - 6 pose parameters = 2 degrees of freedom) when that
         # is more: a corner biased by more than its scatter must not make a mirror confident
@@ -474,6 +340,12 @@ class TagDetector:
                 det.tracked = True
                 for s in scored:
                     s[0] -= rotation_angle(s[2], prior[:3, :3]) ** 2 / (2 * cfg.track_sigma ** 2)
+        return var
+
+    def _choose(self, det, scored, var, k):
+        """The most likely solution into ``det``: its pose, covariance, orientation probability,
+        reprojection error, and confidence or the reason it has none."""
+        cfg = self.config
         scored.sort(key=lambda s: -s[0])
         log_best, sse, rot, t = scored[0]
         det.reprojection_error = math.sqrt(sse / 8.0)
@@ -506,4 +378,3 @@ class TagDetector:
                                               math.degrees(det.flip_angle)))
         else:
             det.confidence = max(1, int(round(100.0 * det.probability * fit)))
-        return det

@@ -69,6 +69,8 @@ def encode_frame(topic_id, payload=b""):
             + payload + bytes((checksum(topic + payload),)))
 
 
+_WAIT = object()  # _check: the frame is incomplete, its rest may still come
+
 class ParserStats:
     """Counters since the parser was made (plain ints)."""
 
@@ -137,24 +139,9 @@ class FrameParser:
             if pos + 5 > len(buf):
                 break          # header incomplete: the next bytes decide
             length = buf[pos + 2] | (buf[pos + 3] << 8)
-            if (buf[pos + 2] + buf[pos + 3] + buf[pos + 4]) % 256 != 255:
-                drop = Dropped(DROP_LENGTH_CHECKSUM, FRAME_OVERHEAD + length)
-                self.stats.checksum_errors += 1
-            elif length > self.max_payload:
-                drop = Dropped(DROP_TOO_LONG, FRAME_OVERHEAD + length)
-                self.stats.too_long += 1
-            elif pos + FRAME_OVERHEAD + length > len(buf):
-                if self._waiting_since is None:
-                    self._waiting_since = now
-                if now - self._waiting_since <= self.frame_timeout:
-                    break      # wait for the rest of the frame
-                drop = Dropped(DROP_TIMEOUT, FRAME_OVERHEAD + length)
-                self.stats.timeouts += 1
-            elif sum(buf[pos + 5:pos + FRAME_OVERHEAD + length]) % 256 != 255:
-                drop = Dropped(DROP_MESSAGE_CHECKSUM, FRAME_OVERHEAD + length)
-                self.stats.checksum_errors += 1
-            else:
-                drop = None
+            drop = self._check(buf, pos, length, now)
+            if drop is _WAIT:
+                break          # wait for the rest of the frame
             if garbage:
                 out.append(Dropped(DROP_GARBAGE, garbage))
                 self.stats.garbage_bytes += garbage
@@ -177,3 +164,25 @@ class FrameParser:
             self.stats.garbage_bytes += garbage
         del buf[:pos]
         return out
+
+    def _check(self, buf, pos, length, now):
+        """The frame of payload ``length`` whose header starts at ``pos``: None when it is
+        whole and valid, a Dropped (counted) when it is bad, _WAIT while its rest may still
+        come within frame_timeout."""
+        if (buf[pos + 2] + buf[pos + 3] + buf[pos + 4]) % 256 != 255:
+            self.stats.checksum_errors += 1
+            return Dropped(DROP_LENGTH_CHECKSUM, FRAME_OVERHEAD + length)
+        if length > self.max_payload:
+            self.stats.too_long += 1
+            return Dropped(DROP_TOO_LONG, FRAME_OVERHEAD + length)
+        if pos + FRAME_OVERHEAD + length > len(buf):
+            if self._waiting_since is None:
+                self._waiting_since = now
+            if now - self._waiting_since <= self.frame_timeout:
+                return _WAIT
+            self.stats.timeouts += 1
+            return Dropped(DROP_TIMEOUT, FRAME_OVERHEAD + length)
+        if sum(buf[pos + 5:pos + FRAME_OVERHEAD + length]) % 256 != 255:
+            self.stats.checksum_errors += 1
+            return Dropped(DROP_MESSAGE_CHECKSUM, FRAME_OVERHEAD + length)
+        return None
