@@ -11,7 +11,7 @@ from autocharge import geometry as g
 from autocharge.perception import tag_image
 from autocharge.docking.database import Dock
 from autocharge.robot_model import package_robot
-from autocharge.sim.world import camera_matrix
+from autocharge.sim.camera import camera_matrix
 
 PIXEL_TOL = 0.5            # [px] K projection vs rendered point or tag corner (spec: 1 px)
 FAST_PIXEL_TOL = 0.1       # [px] the fast renderer: K vs the rendered patch's centroid

@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from autocharge.config import ConfigError
-from autocharge.ros.bridge_node import BridgeConfig
+from autocharge.sim.bridge_config import BridgeConfig
 from autocharge.sim.pacing import Pacer
 from autocharge.sim.world import WorldConfig
 from sim_helpers import ROBOT_URDF, STATION_URDF

@@ -46,11 +46,12 @@ def tag_in_camera(world):
 def picture_and_background(world):
     """(dark, light) gray levels [0, 1] of the tag picture as the fast renderer shades it, and
     the gray frame rendered without the picture (what the reference paints its tag over)."""
-    picture = next(s for s in world._solids if s.outlines)
+    camera = world._camera  # autocharge.sim.camera.WorldCamera; its raster FastCamera inside
+    picture = next(s for s in camera._solids if s.outlines)
     levels = (float(GRAY @ np.array(picture.dark)) / 255.0,
               float(GRAY @ np.array(picture.colours[0])) / 255.0)
-    others = [s for s in world._solids if s is not picture]
-    rgb = world._camera.render(others, world.camera_pose())
+    others = [s for s in camera._solids if s is not picture]
+    rgb = camera._camera.render(others, world.camera_pose())
     return levels, (rgb.astype(float) @ GRAY).round().astype(np.uint8)
 
 

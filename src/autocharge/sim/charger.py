@@ -9,6 +9,9 @@ demands. Judged from ground truth, never from what the docking controller believ
 """
 import dataclasses
 import math
+from typing import Optional
+
+import numpy as np
 
 from autocharge.config import check
 from autocharge.geometry import wrap_angle
@@ -86,3 +89,54 @@ class Battery:
         c = self.cfg
         v = c.voltage_empty + (c.voltage_full - c.voltage_empty) * self.level
         return v + (c.charge_voltage_rise if self.charging else 0.0)
+
+
+@dataclasses.dataclass
+class ChargingState:
+    """What ``Charger.update`` found: the dock charged on (its id, None: none) and whether
+    that changed with this update."""
+    dock: Optional[str]
+    changed: bool
+
+    @property
+    def charging(self):
+        return self.dock is not None
+
+
+def receiver_motion(receiver, base, lin, ang):
+    """(speed [m/s] in the floor plane, heading [rad]) of the receiver: its pose ``receiver``
+    and base_link's ``base`` (4x4, world), base_link's twist ``lin`` [m/s], ``ang`` [rad/s]
+    (world axes, as pybullet reports it)."""
+    # the receiver's speed: base_link's plus the turn's lever arm
+    offset = base[:3, :3].T @ (receiver[:3, 3] - base[:3, 3])
+    speed = float(np.linalg.norm((lin + np.cross(ang, offset))[:2]))
+    yaw = float(np.arctan2(receiver[1, 0], receiver[0, 0]))
+    return speed, yaw
+
+
+class Charger:
+    """The receiver on the pads and the battery it charges: ``update(t, ...)`` once per
+    battery period, from ground truth."""
+
+    def __init__(self, charging_cfg, battery_cfg):
+        self.cfg = charging_cfg
+        self.battery_cfg = battery_cfg
+        self.battery = Battery(battery_cfg)
+        self.dock = ""  # id of the dock charged on, None: none ("": not judged yet)
+
+    def reset(self):
+        """The battery back at its initial charge (the dock judged at the next update)."""
+        self.battery = Battery(self.battery_cfg)
+
+    def update(self, t, docks, receiver, base, lin, ang):
+        """Judge charging at time ``t`` [s] on ``docks`` (Dock objects, the first that charges
+        wins) from the receiver's and base_link's poses (4x4, world) and base_link's twist
+        ``lin`` [m/s], ``ang`` [rad/s]; steps the battery. Returns a ChargingState."""
+        speed, yaw = receiver_motion(receiver, base, lin, ang)
+        turn_rate = float(ang[2])
+        dock = next((d.id for d in docks
+                     if is_charging(self.cfg, d, receiver[:2, 3], yaw, speed, turn_rate)), None)
+        changed = dock != self.dock
+        self.dock = dock
+        self.battery.update(t, dock is not None)
+        return ChargingState(dock, changed)

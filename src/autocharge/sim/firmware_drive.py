@@ -11,10 +11,12 @@ Co-simulation in lockstep: the MCU runs only when ``FirmwareDrive.update`` is ca
 cycle of the physics time it is given (16 MHz cycles, so the firmware's millis() is the
 simulation's clock). The serial line is held in step too: after every frame of the firmware that
 the host answers (a time request; a ``wheel_encoder`` message, which the host's odometry and PI
-controller answer with one ``motor_pwm``), ``update`` waits on the wall clock for that answer
+controller answer with one ``motor_pwm``), ``send`` waits on the wall clock for that answer
 before the MCU goes on, and the answer reaches the UART at the next step. So the host's speed
-does not change what the firmware sees; the waits are bounded (``reply_timeout``) and each
-expired wait is counted.
+does not change what the firmware sees; the waits are bounded (``reply_timeout``) and ``send``
+returns how many expired. ``update`` returns the firmware's bytes before they go out, so the
+caller can do first what the host must have before them (the bridge: the clock, and the
+lockstep answer to a camera frame).
 
 No ROS here: the bridge node (autocharge.ros.bridge_node) calls it.
 """
@@ -248,11 +250,22 @@ class Harness:
                 self.proc.wait()
 
 
-class FirmwareDrive:
-    """The chain in lockstep; ``update(t, angles, speeds, battery_voltage)`` is the step.
+@dataclasses.dataclass
+class FirmwareStep:
+    """One firmware step's result (``FirmwareDrive.update``), its bytes not yet sent."""
+    tx: bytes                # the firmware's UART bytes, for the host
+    answers: list            # topic ids the host will answer tx's complete frames on
+    answers_encoder: bool    # tx holds a wheel_encoder (the host answers with a motor_pwm)
+    torques: tuple           # [N m] (left, right) motor torques until the next update
 
-    ``link_path``: where the host's serial_bridge finds the port. ``expired``: wall-clock waits
-    for the host that ran out (the run then depended on the host's speed). ``chain_up``: the host
+
+class FirmwareDrive:
+    """The chain in lockstep; ``update(t, angles, speeds, battery_voltage)`` then
+    ``send(step)`` is the step.
+
+    ``link_path``: where the host's serial_bridge finds the port. ``send`` returns the
+    wall-clock waits for the host that ran out (the run then depended on the host's speed).
+    ``chain_up``: the host
     answered a wheel_encoder with a motor_pwm (link, odometry and controller all running).
     """
 
@@ -271,22 +284,18 @@ class FirmwareDrive:
         self.from_host = codec.FrameParser()
         self.topics = {}          # device topic name -> id (from its TopicInfo frames)
         self.driver = ((0, 0), (0, 0))  # (duty, direction) per wheel after the last step
-        self.expired = 0
         self.chain_up = False
         self.host_seen = False    # any byte from the host yet
         self.last_encoder_time = -1.0  # [s] firmware time of its last wheel_encoder message
         self._pending = b""       # host bytes for the UART at the next step
 
-    def update(self, t, angles, speeds, battery_voltage, count_waits=True, before_answer=None,
-               reply_timeout=None, before_send=None):
+    def update(self, t, angles, speeds, battery_voltage):
         """Run the firmware to time ``t`` [s] (its clock: seconds since the MCU's reset) with the
         wheels at ``angles`` [rad] and turning at ``speeds`` [rad/s], the battery at
-        ``battery_voltage`` [V]; returns the motor torques (left, right) [N m] to apply until
-        the next update. ``before_answer(topic_ids)`` is called before frames the host will
-        answer (on those topic ids) go out (the bridge holds a camera frame's answer there). Waits that expire are counted when
-        ``count_waits``; ``reply_timeout`` [s] overrides the configured wait. ``before_send()`` is
-        called before any bytes go to the host (the bridge publishes the clock there: the host
-        stamps what it receives with it)."""
+        ``battery_voltage`` [V]. Returns a FirmwareStep: the bytes the firmware sent, which the
+        caller hands to ``send`` (after what must precede them on the host's side: the bridge
+        publishes the clock, the host stamps what it receives with it), and the motor torques
+        to apply until the next update."""
         cycle = int(round(t * F_CPU))
         if cycle < self.harness.cycle - OVERSHOOT:
             raise ValueError("time %r s is before the firmware's %r s" % (t, self.harness.cycle / F_CPU))
@@ -299,16 +308,21 @@ class FirmwareDrive:
         left, right, tx = self.harness.step(cycle, max(0, min(ADC_MAX_MV, mv)), *edges)
         self.driver = (left, right)
         expect = self._expected_answers(tx)
-        if self.topics.get(COMMAND_TOPIC) in expect:
+        answers_encoder = self.topics.get(COMMAND_TOPIC) in expect
+        if answers_encoder:
             self.last_encoder_time = cycle / F_CPU
-        if expect and before_answer is not None:
-            before_answer(expect)
-        if tx and before_send is not None:
-            before_send()
-        self.line.write(tx)
+        torques = tuple(m.torque(d[0], d[1], w) for m, d, w in zip(self.motors, self.driver, speeds))
+        return FirmwareStep(tx, expect, answers_encoder, torques)
+
+    def send(self, step, reply_timeout=None):
+        """The bytes of ``step`` (a FirmwareStep of ``update``) to the host, then wait (wall
+        clock, at most ``reply_timeout`` [s], default the configured one) for each answer they
+        ask for; the answers reach the UART at the next update. Returns the waits that ran out."""
+        self.line.write(step.tx)
         timeout = self.cfg.reply_timeout if reply_timeout is None else reply_timeout
-        self._pending += self._collect(expect, count_waits, timeout)
-        return tuple(m.torque(d[0], d[1], w) for m, d, w in zip(self.motors, self.driver, speeds))
+        data, expired = self._collect(step.answers, timeout)
+        self._pending += data
+        return expired
 
     def _expected_answers(self, tx):
         """Topic ids the host will answer the device's complete frames in ``tx`` with."""
@@ -329,18 +343,18 @@ class FirmwareDrive:
                 expect.append(self.topics[COMMAND_TOPIC])
         return expect
 
-    def _collect(self, expect, count_waits, timeout):
-        """Host bytes waiting now; for each id in ``expect`` wait (wall clock) until a frame of
-        it came."""
+    def _collect(self, expect, timeout):
+        """(host bytes waiting now, waits that ran out); for each id in ``expect`` wait (wall
+        clock) until a frame of it came."""
         data = bytearray(self.line.read(0.0))
         got = self._host_frames(data)
+        expired = 0
         for topic in expect:
             deadline = time.monotonic() + timeout
             while topic not in got:
                 left = deadline - time.monotonic()
                 if left <= 0.0:
-                    if count_waits:
-                        self.expired += 1
+                    expired += 1
                     break
                 chunk = self.line.read(left)
                 data += chunk
@@ -349,7 +363,7 @@ class FirmwareDrive:
                 got.remove(topic)
                 if topic == self.topics.get(COMMAND_TOPIC):
                     self.chain_up = True
-        return bytes(data)
+        return bytes(data), expired
 
     def poll(self, timeout):
         """Take the host's bytes (waiting at most ``timeout`` [s] of wall clock) for the UART's

@@ -11,22 +11,18 @@ import dataclasses
 import math
 import os
 import tempfile
-import xml.etree.ElementTree as ET
 from typing import Optional
 
-import cv2
 import numpy as np
 import pybullet as p
 
 from autocharge import geometry, kinematics
-from autocharge.perception import tag_image
 from autocharge.config import ConfigError, check
 from autocharge.docking.database import Dock, load_docks
 from autocharge.robot_model import load_robot
-from autocharge.sim import raster
-from autocharge.sim.tag_mesh import write_tag_mesh
+from autocharge.sim.camera import WorldCamera
+from autocharge.sim.urdf_prep import TAG_LINK, robot_from_base_link, station_with_tag
 
-TAG_LINK = "tag"    # link of station.urdf whose mesh is the tag picture
 PAD_RGBA = (0.15, 0.45, 0.25, 1.0)  # the charging pads' colour
 PAD_THICKNESS = 0.001               # [m] drawn on the floor, no collision
 GRAVITY = 9.81      # [m/s^2]
@@ -35,9 +31,6 @@ WHEEL_FRICTION = 1.0  # rubber on floor; the caster gets 0 (it must not drag)
 # [m] torsional (scrub) friction of a tyre's contact: without it the robot's yaw creeps at rest
 # (about 0.2 mrad/s); it costs 3 mN m of torque when turning
 WHEEL_SPINNING_FRICTION = 0.001
-# one light for both renderers: direction towards it (world), ambient and diffuse shares
-LIGHT_DIRECTION = (-1.0, 0.3, 1.0)
-LIGHT_AMBIENT, LIGHT_DIFFUSE = 0.6, 0.4
 RENDERERS = ("fast", "pybullet")
 
 
@@ -119,24 +112,6 @@ def _integer(name, value, low, high):
     return int(value)
 
 
-def camera_matrix(width, height, horizontal_fov, renderer="pybullet"):
-    """3x3 intrinsics K [px] of the rendered image for this camera.
-
-    Square pixels: fx = fy = (w / 2) / tan(hfov / 2). Principal point: the fast renderer's is
-    the image centre in OpenCV's convention, ((w - 1) / 2, (h - 1) / 2); TinyRenderer's is where
-    it renders it, measured (test/sim/test_camera.py): cx = w / 2, cy = h / 2 - 1.
-    """
-    if renderer == "fast":
-        return raster.camera_matrix(width, height, horizontal_fov)
-    f = (width / 2.0) / math.tan(horizontal_fov / 2.0)
-    return np.array([[f, 0.0, width / 2.0], [0.0, f, height / 2.0 - 1.0], [0.0, 0.0, 1.0]])
-
-
-def vertical_fov(width, height, horizontal_fov):
-    """Vertical field of view [rad] of the same pinhole (pybullet's FOV argument is vertical)."""
-    return 2.0 * math.atan(math.tan(horizontal_fov / 2.0) * height / width)
-
-
 class WheelOdometry:
     """Pose in the odometry frame integrated from wheel angle increments (the role of Gazebo's
     ``odometryEncoder``; thesis 5.4.2 with the exact-arc step, kinematics.body_twist).
@@ -206,15 +181,27 @@ class World:
                                         rgbaColor=[0.45, 0.45, 0.45, 1], physicsClientId=c)
         self.floor = p.createMultiBody(0, floor_col, floor_vis, physicsClientId=c)
         p.changeDynamics(self.floor, -1, lateralFriction=FLOOR_FRICTION, physicsClientId=c)
+        pictures = self._build_docks(mesh_dir)
+        self._build_robot(mesh_dir)
+        self._camera = WorldCamera(cfg, c, self.robot, pictures, self._rng)
+        self.K = self._camera.K
+        self.odometry = WheelOdometry(cfg.wheel_separation, self.radius)
+        self.odometry.update(*self.wheel_states()[0])
 
+    def _build_docks(self, mesh_dir):
+        """Each dock's station (with its tag) and pad; returns {tag mesh: (dictionary, id,
+        size [m])} for the camera."""
+        cfg, c = self.cfg, self._client
         robot = load_robot(cfg.robot_urdf)  # the pads lie where its receiver is when docked
         self.docks = load_docks(cfg.docks_file, robot) if cfg.docks_file else {
             "station": Dock(receiver_x=robot.receiver_behind_camera)}
-        self._pictures = {}
+        pictures = {}
         self.stations = {}  # dock id -> pybullet body of its station
         for dock in self.docks.values():
+            urdf, obj = station_with_tag(cfg.station_urdf, mesh_dir, dock)
+            pictures[obj] = (dock.tag_dictionary, dock.tag_id, dock.tag_size)
             self.stations[dock.id] = p.loadURDF(
-                self._station_with_tag(mesh_dir, dock), basePosition=[dock.x, dock.y, 0],
+                urdf, basePosition=[dock.x, dock.y, 0],
                 baseOrientation=geometry.quaternion_from_yaw(dock.yaw), useFixedBase=True,
                 physicsClientId=c)
             pad = p.createVisualShape(p.GEOM_BOX, halfExtents=[dock.pad_radius, dock.pad_radius,
@@ -224,9 +211,14 @@ class World:
             p.createMultiBody(0, -1, pad, basePosition=[px, py, PAD_THICKNESS / 2],
                               baseOrientation=geometry.quaternion_from_yaw(dock.yaw),
                               physicsClientId=c)
+        return pictures
+
+    def _build_robot(self, mesh_dir):
+        """The robot at its start pose, its links and joints, the wheels' friction."""
+        cfg, c = self.cfg, self._client
+        urdf, self.footprint = robot_from_base_link(cfg.robot_urdf, mesh_dir)
         # base_link at axle height: the wheels (and the caster) just touch the floor
-        self.robot = p.loadURDF(self._robot_from_base_link(mesh_dir),
-                                basePosition=[cfg.start_x, cfg.start_y, self.radius],
+        self.robot = p.loadURDF(urdf, basePosition=[cfg.start_x, cfg.start_y, self.radius],
                                 baseOrientation=geometry.quaternion_from_yaw(cfg.start_yaw),
                                 flags=p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER,
                                 physicsClientId=c)
@@ -254,76 +246,6 @@ class World:
         dyn = p.getDynamicsInfo(self.robot, -1, physicsClientId=c)
         self._t_com_base = geometry.invert(geometry.transform(dyn[3], dyn[4]))
         self._apply_wheels()
-
-        w, h = cfg.camera_width, cfg.camera_height
-        self.K = camera_matrix(w, h, cfg.camera_horizontal_fov, cfg.camera_renderer)
-        self._camera = None
-        if cfg.camera_renderer == "fast":
-            self._camera = raster.FastCamera(w, h, cfg.camera_horizontal_fov, cfg.camera_near_clip,
-                                             cfg.camera_far_clip, cfg.camera_supersampling)
-            self._solids, self._bodies = None, 0
-        self._proj = p.computeProjectionMatrixFOV(
-            math.degrees(vertical_fov(w, h, cfg.camera_horizontal_fov)), w / float(h),
-            cfg.camera_near_clip, cfg.camera_far_clip, physicsClientId=c)
-        self.odometry = WheelOdometry(cfg.wheel_separation, self.radius)
-        self.odometry.update(*self.wheel_states()[0])
-
-    def _robot_from_base_link(self, mesh_dir):
-        """Path of the robot URDF as pybullet loads it. A root link without mass (REP 120's
-        base_footprint, for KDL) is dropped with its fixed joint, so base_link is pybullet's
-        base: pybullet would give a link without inertia 1 kg. Sets ``footprint`` to (name,
-        T_base_footprint 4x4), or None when the root has a mass (the file is used as it is)."""
-        path = self.cfg.robot_urdf
-        tree = ET.parse(path)
-        robot = tree.getroot()
-        children = {j.find("child").get("link") for j in robot.iter("joint")}
-        root = next(link for link in robot.iter("link") if link.get("name") not in children)
-        self.footprint = None
-        if root.find("inertial") is not None:
-            return path
-        joints = [j for j in robot.findall("joint")
-                  if j.find("parent").get("link") == root.get("name")]
-        if len(joints) != 1 or joints[0].get("type") != "fixed" or \
-                joints[0].find("child").get("link") != "base_link":
-            raise ConfigError("robot URDF %s: the massless root %s must hold base_link by one "
-                              "fixed joint" % (path, root.get("name")))
-        origin = joints[0].find("origin")
-        origin = origin.attrib if origin is not None else {}
-        xyz = [float(v) for v in origin.get("xyz", "0 0 0").split()]
-        rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()]
-        t_footprint_base = geometry.transform(xyz, geometry.quaternion_from_euler(*rpy))
-        self.footprint = (root.get("name"), geometry.invert(t_footprint_base))
-        robot.remove(root)
-        robot.remove(joints[0])
-        out = os.path.join(mesh_dir, "robot_from_base_link.urdf")
-        tree.write(out)
-        return out
-
-    def _station_with_tag(self, mesh_dir, dock):
-        """station.urdf with its tag link drawn from a freshly written mesh of the dock's
-        dictionary, id and size (absolute path: pybullet cannot resolve package://)."""
-        cfg = self.cfg
-        obj = write_tag_mesh(mesh_dir, dock.tag_dictionary, dock.tag_id, dock.tag_size)
-        self._pictures[obj] = (dock.tag_dictionary, dock.tag_id, dock.tag_size)
-        tree = ET.parse(cfg.station_urdf)
-        found = False
-        for link in tree.getroot().iter("link"):
-            if link.get("name") == TAG_LINK:
-                for mesh in link.iter("mesh"):
-                    mesh.set("filename", obj)
-                    found = True
-            if link.find("inertial") is None:  # the massless root: pybullet would warn and
-                # take 1 kg; the station is a fixed base, so mass 0 says the same
-                inertial = ET.SubElement(link, "inertial")
-                ET.SubElement(inertial, "mass", value="0")
-                ET.SubElement(inertial, "inertia", ixx="0", ixy="0", ixz="0", iyy="0", iyz="0",
-                              izz="0")
-        if not found:
-            raise ConfigError("station URDF %s has no mesh in link %r"
-                              % (cfg.station_urdf, TAG_LINK))
-        out = os.path.join(mesh_dir, "station_%s.urdf" % dock.id)
-        tree.write(out)
-        return out
 
     # ---- commands and the update ----------------------------------------------------------
     @property
@@ -506,79 +428,10 @@ class World:
         radius = shape[3][0] if shape[2] == p.GEOM_SPHERE else shape[3][1]
         return abs(y[0] - y[1]), 2.0 * radius
 
-    # ---- camera ---------------------------------------------------------------------------
-    def _scene_solids(self):
-        """Every visual shape of every body but the robot (its camera sees none of it) as
-        raster solids: boxes, and the tag meshes this world wrote as exact pictures. The bodies
-        are fixed, so this runs once. Other shapes are refused: the pybullet renderer draws
-        them."""
-        c, light = self._client, (LIGHT_DIRECTION, LIGHT_AMBIENT, LIGHT_DIFFUSE)
-        solids = []
-        for body in range(p.getNumBodies(physicsClientId=c)):
-            body = p.getBodyUniqueId(body, physicsClientId=c)
-            if body == self.robot:
-                continue
-            for shape in p.getVisualShapeData(body, physicsClientId=c):
-                link, kind, dims, mesh = shape[1], shape[2], shape[3], shape[4].decode()
-                T = self._body_link_frame(body, link) @ geometry.transform(shape[5], shape[6])
-                name = "%s:%d" % (p.getBodyInfo(body, physicsClientId=c)[1].decode(), link)
-                if kind == p.GEOM_BOX:
-                    solids.append(raster.box_solid(T, dims, shape[7], light, name))
-                elif kind == p.GEOM_MESH and mesh in self._pictures:
-                    dictionary, marker_id, size = self._pictures[mesh]
-                    solids.append(raster.picture_solid(
-                        T, tag_image.tag_cells(dictionary, marker_id),
-                        tag_image.physical_size(size, dictionary), shape[7], (0.0, 0.0, 0.0),
-                        light, name))
-                else:
-                    raise ConfigError("camera_renderer fast draws boxes and tag pictures; %s has "
-                                      "a shape of type %d (%s): use camera_renderer pybullet"
-                                      % (name, kind, mesh or "-"))
-        return solids
-
-    def _body_link_frame(self, body, link):
-        """T_world_link (4x4) of a body's URDF link frame (-1: the base)."""
-        c = self._client
-        if link == -1:
-            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
-            dyn = p.getDynamicsInfo(body, -1, physicsClientId=c)
-            return geometry.transform(pos, orn) @ geometry.invert(geometry.transform(dyn[3], dyn[4]))
-        s = p.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=c)
-        return geometry.transform(s[4], s[5])
-
     def render(self):
-        """RGB uint8 image (H, W, 3) from camera_link_optical's current pose, with the
-        configured lens blur and gaussian noise (Gazebo's meaning: stddev on the 0..1 scale,
-        per channel)."""
-        cfg = self.cfg
-        if self._camera is not None:
-            bodies = p.getNumBodies(physicsClientId=self._client)
-            if bodies != self._bodies:
-                self._solids, self._bodies = self._scene_solids(), bodies
-            rgb = self._camera.render(self._solids, self.camera_pose())
-        else:
-            rgb = self._render_pybullet()
-        if cfg.camera_blur_sigma > 0.0:
-            rgb = cv2.GaussianBlur(rgb, (0, 0), cfg.camera_blur_sigma)
-        if cfg.camera_noise_stddev > 0.0:
-            noise = self._rng.standard_normal(rgb.shape, dtype=np.float32)
-            noisy = rgb + noise * np.float32(255.0 * cfg.camera_noise_stddev) + np.float32(0.5)
-            rgb = np.clip(noisy, 0, 255).astype(np.uint8)
-        return rgb
-
-    def _render_pybullet(self):
-        """TinyRenderer's image (H, W, 3) uint8: the reference renderer."""
-        cfg = self.cfg
-        # OpenGL camera looks along -z with y up: optical frame times diag(1, -1, -1)
-        t_world_gl = self.camera_pose() @ np.diag([1.0, -1.0, -1.0, 1.0])
-        view = geometry.invert(t_world_gl).T.flatten()  # column-major for pybullet
-        _, _, rgba, _, _ = p.getCameraImage(
-            cfg.camera_width, cfg.camera_height, viewMatrix=view, projectionMatrix=self._proj,
-            renderer=p.ER_TINY_RENDERER, shadow=0, flags=p.ER_NO_SEGMENTATION_MASK,
-            lightDirection=list(LIGHT_DIRECTION), lightAmbientCoeff=LIGHT_AMBIENT,
-            lightDiffuseCoeff=LIGHT_DIFFUSE, lightSpecularCoeff=0.0, physicsClientId=self._client)
-        rgba = np.asarray(rgba, dtype=np.uint8).reshape(cfg.camera_height, cfg.camera_width, 4)
-        return cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # whole buffer at once: contiguous, fast
+        """RGB uint8 image (H, W, 3) from camera_link_optical's current pose
+        (autocharge.sim.camera)."""
+        return self._camera.render(self.camera_pose())
 
     def close(self):
         """Disconnect pybullet and remove the temporary mesh directory (idempotent)."""
