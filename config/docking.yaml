@@ -55,6 +55,11 @@ frame_timeout: 2.0
 frame_overdue: 0.25
 # [s] a battery_state older than this no longer confirms charging. Default 3.0.
 battery_timeout: 3.0
+# detection on demand: publish enable_detection (latched) true while a goal runs and false
+# otherwise, so the tag detector idles between goals (no image processing). A lockstep
+# simulation sets it false (its detector must answer every frame): the launch files' arg
+# manage_detection (true in robot.launch, false in sim_docking.launch). Default true.
+manage_detection: true
 # [s] the whole undocking, when the goal gives no max_undocking_time: timeout. Default 30.0.
 undock_time_limit: 30.0
 # [s] at the staging pose after undocking but still charging this long: failed_to_control.

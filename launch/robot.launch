@@ -20,6 +20,7 @@
   <arg name="controller" default="smooth" doc="docking controller: smooth (the default: charges from the whole envelope) or thesis (the thesis's two-phase algorithm)"/>
   <arg name="docks_file" default="$(find autocharge)/config/docks.yaml" doc="dock database (YAML): every station's id, tag and geometry"/>
   <arg name="dock" default="" doc="dock id to dock at as soon as the robot starts; empty = wait for a dock_robot goal"/>
+  <arg name="manage_detection" default="true" doc="the tag detector idles (enable_detection false) while no goal runs; false = it always processes images"/>
 
   <include file="$(find autocharge)/launch/includes/robot_base.launch.xml">
     <arg name="port" value="$(arg port)"/>
@@ -38,5 +39,6 @@
     <arg name="controller" value="$(arg controller)"/>
     <arg name="docks_file" value="$(arg docks_file)"/>
     <arg name="dock" value="$(arg dock)"/>
+    <arg name="manage_detection" value="$(arg manage_detection)"/>
   </include>
 </launch>

@@ -38,6 +38,7 @@
   <arg name="camera_image" default="camera/image_raw" doc="image topic the detector reads (a test may put a relay between)"/>
   <arg name="camera_info" default="camera/camera_info" doc="camera_info topic the detector reads (a test may put a relay between)"/>
   <arg name="detector_respawn" default="false" doc="roslaunch restarts the tag detector when it dies"/>
+  <arg name="manage_detection" default="false" doc="the docking node turns the detector on (enable_detection) only while a goal runs; keep false with lockstep (sim time waits for the detector's answer to every frame), true only with lockstep:=false"/>
   <arg name="bridge_clock" default="/clock" doc="topic the bridge publishes sim time on; every other node reads /clock (a test may put a relay between)"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -73,6 +74,7 @@
     <arg name="detector_respawn" value="$(arg detector_respawn)"/>
     <arg name="distance_angle" value="$(arg distance_angle)"/>
     <arg name="distance_angle_prefix" value="$(arg helper_prefix)"/>
+    <arg name="manage_detection" value="$(arg manage_detection)"/>
   </include>
 
   <!-- drive firmware: odom is the odometry node's, starting at the start pose; the thesis's

@@ -18,6 +18,7 @@
   <arg name="ar_pose_marker" default="ar_pose_marker" doc="AlvarMarkers topic the docking node takes its camera frames from"/>
   <arg name="distance_angle_prefix" default="" doc="launch-prefix of the distance_angle node (the simulation nices it)"/>
   <arg name="detector_respawn" default="false" doc="roslaunch restarts the tag detector when it dies"/>
+  <arg name="manage_detection" default="true" doc="the docking node turns the detector on (enable_detection) only while a goal runs; false: always on (a lockstep simulation, whose detector answers every frame)"/>
   <arg name="distance_angle" default="true" doc="run the distance_angle node (the thesis's measurement on its own topic, for the record and the plots; the docking node measures by itself)"/>
 
   <!-- Ambiguous poses (IPPE's two solutions indistinguishable, far away) are published with
@@ -48,6 +49,7 @@
     <param name="controller" value="$(arg controller)"/>
     <param name="docks_file" value="$(arg docks_file)"/>
     <param name="dock_on_start" value="$(arg dock)"/>
+    <param name="manage_detection" value="$(arg manage_detection)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
     <remap from="ar_pose_marker" to="$(arg ar_pose_marker)"/>
   </node>

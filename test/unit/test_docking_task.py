@@ -246,6 +246,28 @@ def test_undock_goal_finds_its_dock():
         tasks().undock("")  # two docks, none docked at: which one?
 
 
+def test_a_task_reports_the_measured_and_filtered_station_and_the_staging_pose():
+    task = tasks().dock("station")  # smooth: the station filtered in odom
+    cx = task.dock.camera_x
+    assert (task.measured_station(), task.station_in_odom(), task.staging_in_odom()) == \
+        (None, None, None)  # before a cycle
+    task.update(0.0, frame(2.0, 0.0), Pose2D(0.0, 0.0, 0.0))
+    # the tag 2 m straight ahead of the camera, camera_x ahead of base_link at the odom origin:
+    # the station at (2 + camera_x, 0) facing back (yaw pi); staging_distance 1 m + camera_x
+    # in front of it, facing the tag: base_link at (1, 0), yaw 0
+    for pose in (task.measured_station(), task.station_in_odom()):
+        assert (pose.x, pose.y, abs(pose.yaw)) == pytest.approx((2.0 + cx, 0.0, math.pi), abs=TOL)
+    s = task.staging_in_odom()
+    assert (s.x, s.y, wrap_angle(s.yaw)) == pytest.approx((1.0, 0.0, 0.0), abs=TOL)
+    task.update(0.1, {}, Pose2D(0.1, 0.0, 0.0))  # a frame without the tag: no measurement,
+    assert task.measured_station() is None        # the filtered estimate stays
+    assert task.station_in_odom().x == pytest.approx(2.0 + cx, abs=TOL)
+    thesis_task = tasks("thesis").dock("station")
+    thesis_task.update(0.0, frame(2.0, 0.0), Pose2D(0.0, 0.0, 0.0))
+    assert thesis_task.measured_station().x == pytest.approx(2.0 + cx, abs=TOL)
+    assert thesis_task.staging_in_odom() is None  # the thesis keeps no station estimate
+
+
 def docked_outcome():
     from autocharge.docking.server import Outcome
     return Outcome(True, "none", 0, "docked")
@@ -265,7 +287,8 @@ def test_the_yaml_keys_are_the_configs_fields():
     fields = set()
     for cls in (DockingConfig, ThesisTaskConfig, UndockingConfig):
         fields |= set(vars(cls()))
-    node = {"controller", "frame_timeout", "frame_overdue", "battery_timeout"}  # the ROS node's own keys
+    node = {"controller", "frame_timeout", "frame_overdue", "battery_timeout",
+            "manage_detection"}  # the ROS node's own keys
     # distance_min: each dock's, from the dock database
     assert keys == (fields | node) - {"distance_min"}
     assert "station" in load_docks(config / "docks.yaml")

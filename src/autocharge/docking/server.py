@@ -31,7 +31,9 @@ import math
 from typing import NamedTuple, Optional
 
 from autocharge.config import ConfigError, check
+from autocharge.geometry import all_finite, compose
 from autocharge.docking.dock import CameraTagDock
+from autocharge.docking.station_filter import station_in_odom
 from autocharge.docking.smooth import SmoothDockingController
 from autocharge.docking.types import (CHARGING, DOCKED, FAILED, Command, DockingError,
                                       FailedToDetectDock)
@@ -106,6 +108,7 @@ class Task:
         self.start_time = None   # [s] first cycle
         self.last = None         # type: Optional[Command]
         self.measurement = None  # the last cycle's TagMeasurement (None: the tag was not in it)
+        self.odom_pose = None    # the last cycle's base_link Pose2D in odom
         self.outcome = None      # type: Optional[Outcome]
 
     def update(self, t, tags, odom_pose):
@@ -114,6 +117,7 @@ class Task:
         base_link's odom Pose2D at ``t``."""
         if self.start_time is None:
             self.start_time = t
+        self.odom_pose = odom_pose
         self.measurement = self.dock.refined_pose(t, tags, odom_pose)
         cmd = self.controller.update(t, self.measurement, odom_pose, self.dock.is_charging(t))
         self.last = cmd
@@ -130,6 +134,22 @@ class Task:
         """The station's Pose2D in odom as this task knows it (None if it does not)."""
         f = getattr(self.controller, "filter", None)
         return getattr(self.controller, "station", None) or (f.pose if f is not None else None)
+
+    def measured_station(self):
+        """The station's Pose2D in odom from the last cycle's measurement alone, unfiltered
+        (Nav2's dock_pose); None when the tag was not in that frame or the pose is not finite."""
+        if self.measurement is None or self.odom_pose is None:
+            return None
+        pose = station_in_odom(self.measurement.distance_angle, self.odom_pose,
+                               self.dock.camera_x)
+        return pose if all_finite(tuple(pose)) else None
+
+    def staging_in_odom(self):
+        """base_link's Pose2D in odom at the dock's staging pose (facing the tag), on the
+        station estimate of station_in_odom(); None without one (the thesis's controller keeps
+        none: it steers on each measurement)."""
+        station = self.station_in_odom()
+        return None if station is None else compose(station, self.dock.staging_pose())
 
 
 class DockingTasks:

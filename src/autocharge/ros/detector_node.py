@@ -8,6 +8,12 @@ image, poses in ``~output_frame``; an empty list when no tag is seen), for each 
 covariance, which AlvarMarker has no field for), tf ``<image frame> -> ar_marker_<id>`` and
 ``visualization_marker`` (visualization_msgs/Marker, a thin box of the tag's size per tag).
 
+Detection on demand, as ar_track_alvar's ``enable_detection`` (std_msgs/Bool): while false the
+node is unsubscribed from ``camera_image`` (as ar_track_alvar shuts its subscriber down: not
+even the images are read), processes and publishes nothing; true again and it subscribes anew,
+the next image is processed. It starts enabled (without a publisher of the topic it always
+is: a bag, a lockstep simulation); the docking node disables it between goals on the robot.
+
 Every decoded tag's pose is published, as ar_track_alvar does. Its confidence [%] is 0 when the
 orientation is not trusted (autocharge.perception.detector: ambiguous, the mirror pose not ruled out);
 such a pose is drawn amber and kept off tf. ``~publish_ambiguous`` false leaves them out.
@@ -20,6 +26,7 @@ in K) keeps the last good calibration; an image stamped before the last one (the
 back: a replayed bag restarted) is processed, without the tracked poses of the old time line.
 """
 import dataclasses
+import threading
 
 import cv2
 import numpy as np
@@ -27,6 +34,7 @@ import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TransformStamped
 from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Bool
 from visualization_msgs.msg import Marker
 
 from autocharge.perception import tag_image
@@ -132,9 +140,15 @@ class DetectorNode:
         self.pub = sync_publisher("ar_pose_marker", AlvarMarkers)
         self.viz_pub = Publisher("visualization_marker", Marker, queue_size=5)
         rospy.Subscriber("camera_info", CameraInfo, self.on_info, queue_size=1, tcp_nodelay=True)
+        self.enable_lock = threading.Lock()  # enable_detection's callback against itself
+        self.image_sub = None
+        self.subscribe_images()
+        rospy.Subscriber("enable_detection", Bool, self.on_enable, queue_size=1)
+
+    def subscribe_images(self):
         # large buff_size: with queue_size=1 rospy otherwise keeps serving old, queued images
-        rospy.Subscriber("camera_image", Image, self.on_image, queue_size=1, buff_size=2 ** 24,
-                         tcp_nodelay=True)
+        self.image_sub = rospy.Subscriber("camera_image", Image, self.on_image, queue_size=1,
+                                          buff_size=2 ** 24, tcp_nodelay=True)
 
     def on_info(self, info):
         try:
@@ -143,6 +157,19 @@ class DetectorNode:
             # one bad message does not undo a good calibration
             rospy.logwarn_throttle(5.0, "tag_detector: %s: ignored, %s" % (
                 e, "keeping the last good one" if self.camera is not None else "none yet"))
+
+    def on_enable(self, msg):
+        """enable_detection: subscribe to the images (true) or unsubscribe (false)."""
+        with self.enable_lock:
+            if msg.data == (self.image_sub is not None):
+                return
+            if msg.data:
+                self.subscribe_images()
+            else:
+                self.image_sub.unregister()
+                self.image_sub = None
+        rospy.loginfo("tag_detector: detection %s", "enabled" if msg.data else
+                      "disabled: camera_image unsubscribed until enable_detection is true")
 
     def camera_motion(self, frame, stamp):
         """(t [s] for tracking, T_odom_camera or None): tracking off (t None) when odom_frame
@@ -159,6 +186,8 @@ class DetectorNode:
             return None, None
 
     def on_image(self, msg):
+        if self.image_sub is None:
+            return  # an image read just before the unsubscription: idle, not processed
         t = msg.header.stamp.to_sec()
         # 5 % slack so a camera at exactly max_frequency is not halved by stamp jitter;
         # a stamp going backwards (sim or bag restart) is processed

@@ -26,6 +26,20 @@ clock stands while it waits for the answer) stop the robot at once, once, and sa
 goes on when frames return, and ends after ``~frame_timeout``. Time going back (the clock or a
 frame's stamp: a replayed bag restarted) ends the task with failed_to_detect_dock, stopped.
 
+Debugging topics, as Nav2's docking server's, each geometry_msgs/PoseStamped in odom (the
+measurement's ``~measurement/odom_frame``) at the frame's stamp, published for every cycle of a
+goal: ``dock_pose`` (the station from that frame's measurement alone; none in a frame without
+the tag), ``filtered_dock_pose`` (the station estimate the controller steers by: the smooth
+controller's filtered pose, the undocking's station) and ``staging_pose`` (base_link at the
+staging pose of that estimate, facing the tag). The thesis's controller keeps no station
+estimate: only ``dock_pose`` then. The station pose lies on the floor below the tag's centre,
+x along the tag's outward normal.
+
+Detection on demand: with ``~manage_detection`` (default true, the robot) the node publishes
+``enable_detection`` (std_msgs/Bool, latched) true while a goal runs and false otherwise, so the
+detector idles between goals (ar_track_alvar's topic of that name). A lockstep simulation sets
+it false: the detector must answer every frame there, goal or not (sim_docking.launch).
+
 Zero velocity goes out at once on cancel, on preemption by a new goal, on node shutdown, and as
 the answer to the frame in which a docking fails or ends. A cancel between frames is an extra
 cmd_vel out of the lockstep's order: a lockstep simulation may run one frame ahead after it.
@@ -39,10 +53,12 @@ from dataclasses import dataclass
 import actionlib
 import rospkg
 import rospy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import PoseStamped, Twist
 from sensor_msgs.msg import BatteryState
+from std_msgs.msg import Bool
 
-from autocharge.config import check
+from autocharge.config import ConfigError, check
+from autocharge.geometry import quaternion_from_yaw
 from autocharge.docking.dock import ChargingSignal
 from autocharge.docking.two_phase import DockingConfig
 from autocharge.docking.server import (Cancelled, DockingRunner, DockingTasks, failure,
@@ -74,8 +90,12 @@ class DockingNodeConfig:
     frame_timeout: float = 2.0          # [s] no camera frame this long: the goal fails, stopped
     frame_overdue: float = 0.25         # [s] sim time: no camera frame this long, stopped at once
     battery_timeout: float = 3.0        # [s] battery_state older than this confirms no charging
+    manage_detection: bool = True       # enable_detection true only while a goal runs
 
     def __post_init__(self):
+        if not isinstance(self.manage_detection, bool):
+            raise ConfigError("parameter manage_detection=%r is not a bool"
+                              % (self.manage_detection,))
         self.frame_timeout = check("frame_timeout", self.frame_timeout, 0.0, low_open=True)
         self.frame_overdue = check("frame_overdue", self.frame_overdue, 0.0, self.frame_timeout,
                                    low_open=True)
@@ -154,6 +174,15 @@ class DockingNode:
         # written in this thread: a lockstep simulation waits for it
         self.cmd_pub = sync_publisher("cmd_vel", Twist, tcp_nodelay=True)
         self.state_pub = Publisher("docking_state", DockingState, queue_size=10)
+        # Nav2's debugging topics: queued, off the lockstep path (written after cmd_vel)
+        self.odom_frame = frames.odom_frame
+        self.pose_pubs = [Publisher(name, PoseStamped, queue_size=5) for name in
+                          ("dock_pose", "filtered_dock_pose", "staging_pose")]
+        self.detection = None  # the last enable_detection published (None: none yet)
+        # latched: a detector (re)started later learns the state at once
+        self.detection_pub = (Publisher("enable_detection", Bool, queue_size=1, latch=True)
+                              if cfg.manage_detection else None)
+        self.set_detection(False)
         rospy.on_shutdown(self.on_shutdown)
         self.servers = {}  # server -> the Task its execute callback runs
         self.dock_server = self._server("dock_robot", DockAction, self.execute_dock)
@@ -161,6 +190,7 @@ class DockingNode:
         if cfg.dock_on_start:
             try:
                 self.runner.start(self.tasks.dock(cfg.dock_on_start))
+                self.set_detection(True)
                 rospy.loginfo("docking: docking at %s on start-up", cfg.dock_on_start)
             except DockingError as e:
                 rospy.logerr("docking: dock_on_start: %s", e)
@@ -279,6 +309,11 @@ class DockingNode:
             if task.measurement is not None:
                 state.distance, state.angle, state.orientation = task.measurement.distance_angle
         self.state_pub.publish(state)
+        if task is not None:
+            self.publish_poses(task, stamp)
+        # every way a task ends publishes a command: the detector goes idle with the goal's end
+        # (a goal replaced by a new one has the new task here, and detection stays on)
+        self.set_detection(self.runner.task is not None)
         if cmd.state != self.state:
             rospy.loginfo("docking: %s -> %s: %s", self.state, cmd.state, cmd.message)
             self.state = cmd.state
@@ -289,6 +324,27 @@ class DockingNode:
                 "docking: %s at %s %s: %s (%d retries)", task.kind, task.dock.id,
                 "succeeded" if o.success else "failed", o.message, o.retries)
         self.ended = []
+
+    def publish_poses(self, task, stamp):
+        """dock_pose, filtered_dock_pose, staging_pose of the task's last cycle (those it has)."""
+        poses = (task.measured_station(), task.station_in_odom(), task.staging_in_odom())
+        for pub, pose in zip(self.pose_pubs, poses):
+            if pose is None:
+                continue
+            msg = PoseStamped()
+            msg.header.stamp, msg.header.frame_id = stamp, self.odom_frame
+            msg.pose.position.x, msg.pose.position.y = pose.x, pose.y
+            q = msg.pose.orientation
+            q.x, q.y, q.z, q.w = quaternion_from_yaw(pose.yaw)
+            pub.publish(msg)
+
+    def set_detection(self, on):
+        """enable_detection = ``on`` when managed, once per change (logged)."""
+        if self.detection_pub is None or on == self.detection:
+            return
+        self.detection = on
+        self.detection_pub.publish(Bool(data=on))
+        rospy.loginfo("docking: tag detection %s", "enabled (goal)" if on else "disabled (no goal)")
 
     def stop_now(self, cmd):
         """Publish a stop at once (lock held); nothing for None (nothing was stopped)."""
@@ -340,6 +396,7 @@ class DockingNode:
         with self.lock:
             self.servers[server] = task
             self.stop_now(self.runner.start(task, rospy.get_time()))
+            self.set_detection(True)
         rospy.loginfo("docking: %s goal at %s", task.kind, task.dock.id)
         reported = None
         while task.outcome is None:
