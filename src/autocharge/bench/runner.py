@@ -25,18 +25,17 @@ from autocharge.docking.database import load_docks, station_outline
 from autocharge.robot_model import package_file
 from autocharge.bench.launch import launch_retrying, log_problems, stop_all, stop_on_sigterm
 
-PACKAGE = package_file()  # the checkout (or the installed package)
 
 
 def commit():
     """The git commit of the package's checkout, "+dirty" when it has changes; "unknown"
     outside a git checkout (an installed package)."""
     try:
-        head = subprocess.run(["git", "-C", PACKAGE, "rev-parse", "HEAD"], capture_output=True,
+        head = subprocess.run(["git", "-C", package_file(), "rev-parse", "HEAD"], capture_output=True,
                               text=True, timeout=10)
         if head.returncode != 0:
             return "unknown"
-        dirty = subprocess.run(["git", "-C", PACKAGE, "status", "--porcelain", "--untracked-files=no"],
+        dirty = subprocess.run(["git", "-C", package_file(), "status", "--porcelain", "--untracked-files=no"],
                                capture_output=True, text=True, timeout=10).stdout.strip()
         return head.stdout.strip() + ("+dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):

@@ -6,9 +6,8 @@ import xml.etree.ElementTree as ET
 
 from autocharge import geometry
 from autocharge.config import ConfigError
+from autocharge.robot_model import TAG_LINK  # the link whose mesh is the tag picture
 from autocharge.sim.tag_mesh import write_tag_mesh
-
-TAG_LINK = "tag"    # link of station.urdf whose mesh is the tag picture
 
 
 def robot_from_base_link(path, out_dir):

@@ -19,9 +19,9 @@ import pybullet as p
 from autocharge import geometry, kinematics
 from autocharge.config import ConfigError, check
 from autocharge.docking.database import Dock, load_docks
-from autocharge.robot_model import load_robot
+from autocharge.robot_model import TAG_LINK, load_robot
 from autocharge.sim.camera import WorldCamera
-from autocharge.sim.urdf_prep import TAG_LINK, robot_from_base_link, station_with_tag
+from autocharge.sim.urdf_prep import robot_from_base_link, station_with_tag
 
 PAD_RGBA = (0.15, 0.45, 0.25, 1.0)  # the charging pads' colour
 PAD_THICKNESS = 0.001               # [m] drawn on the floor, no collision
