@@ -8,10 +8,10 @@ wait for the detector's answer to each frame, which an idle detector does not gi
 
 1. no goal: enable_detection is false (latched, from the docking node); for IDLE_SIM of sim
    time camera frames come (camera_info, published with each image) and no ar_pose_marker;
-   the detector's CPU (utime + stime of /proc/<pid>/stat over CPU_WALL of wall clock) stays
-   below IDLE_CPU of one core;
-2. a dock_robot goal: enable_detection true, ar_pose_marker again, the detector's CPU above
-   the idle one; the three poses come in odom, finite, planar, and where the station is (the
+   the detector's CPU (utime + stime of /proc/<pid>/stat) per camera frame stays below
+   IDLE_CPU;
+2. a dock_robot goal: enable_detection true, ar_pose_marker again, the detector's CPU per
+   marker message ACTIVE_CPU above the idle one per frame; the three poses come in odom, finite, planar, and where the station is (the
    dock database's pose in world; odom = world here, as tf says): the staging pose
    staging_distance + camera_x in front of the station, facing it;
 3. the goal cancelled: enable_detection false, no ar_pose_marker for IDLE_SIM again.
@@ -20,7 +20,6 @@ import math
 import os
 import sys
 import threading
-import time
 import unittest
 import xmlrpc.client
 
@@ -43,11 +42,13 @@ CAMERA_X = package_robot().camera_x  # [m] camera_link ahead of base_link (the U
 POSE_TOPICS = ("dock_pose", "filtered_dock_pose", "staging_pose")
 IDLE_SIM = 3.0       # [s] sim time the idle detector is watched
 SETTLE_SIM = 0.5     # [s] sim time for enable_detection to reach the detector
-CPU_WALL = 3.0       # [s] wall clock of a CPU measurement
-IDLE_CPU = 0.04      # [-] share of one core the idle detector may use (unsubscribed from the
-#                      images; /clock, /tf and camera_info still read: about 0.02 measured)
-ACTIVE_CPU = 0.015   # [-] share of one core detecting adds at least (measured: about 0.04,
-#                      4 ms a 640x480 frame at 10 Hz)
+IDLE_CPU = 0.003     # [s] detector CPU per camera frame while disabled, at most: under half a
+#                      detection's (images unread; /clock, /tf and camera_info still are:
+#                      0.7 ms a frame idle, 1.3 ms beside a load average of 14). Per frame, not per wall second, so
+#                      that a loaded machine's slower sim time changes neither figure
+ACTIVE_CPU = 0.0015  # [s] CPU per marker message a detection adds at least (measured: about
+#                      4 ms a 640x480 frame)
+ACTIVE_FRAMES = 20   # [-] marker messages the active CPU is measured over
 MIN_FRAMES = 0.3     # [-] share of the camera rate that must come while idle (a loaded machine)
 POSES = 10           # [-] messages of each pose topic before they are judged
 GOAL_SIM = 20.0      # [s] sim time for the poses to come
@@ -61,13 +62,6 @@ def cpu_seconds(pid):
     with open("/proc/%d/stat" % pid) as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def cpu_share(pid, wall=CPU_WALL):
-    """[-] share of one core process ``pid`` used over ``wall`` [s] of wall clock."""
-    c0, t0 = cpu_seconds(pid), time.monotonic()
-    time.sleep(wall)
-    return (cpu_seconds(pid) - c0) / (time.monotonic() - t0)
 
 
 def node_pid(name):
@@ -140,8 +134,8 @@ class DebugTopicsTest(unittest.TestCase):
         idle = self.assert_idle("before the goal")
         try:
             active = self.assert_active()
-            rospy.loginfo("test_debug_topics: detector CPU idle %.1f %%, active %.1f %% of a "
-                          "core", 100 * idle, 100 * active)
+            rospy.loginfo("test_debug_topics: detector CPU idle %.2f ms a frame, active %.2f ms",
+                          1e3 * idle, 1e3 * active)
             self.assert_poses()
         finally:
             # also on a failure: a goal still running when the launch ends races its shutdown
@@ -156,18 +150,19 @@ class DebugTopicsTest(unittest.TestCase):
         """No ar_pose_marker while frames come, the detector's CPU near zero: its share."""
         wait_sim(lambda: False, SETTLE_SIM)
         frames0, markers0 = self.rec.counts()
-        t0 = rospy.get_time()
-        cpu = cpu_share(self.pid)
+        t0, cpu0 = rospy.get_time(), cpu_seconds(self.pid)
         wait_sim(lambda: rospy.get_time() - t0 >= IDLE_SIM, IDLE_SIM + 1.0)
         frames, markers = self.rec.counts()
-        sim = rospy.get_time() - t0
+        sim, frames = rospy.get_time() - t0, frames - frames0
+        cpu = (cpu_seconds(self.pid) - cpu0) / max(frames, 1)
         rospy.loginfo("test_debug_topics: idle %s: %d frames, %d markers in %.1f s of sim time, "
-                      "detector CPU %.1f %%", when, frames - frames0, markers - markers0, sim,
-                      100 * cpu)
-        self.assertGreaterEqual(frames - frames0, MIN_FRAMES * self.camera_rate * sim,
+                      "detector CPU %.2f ms a frame", when, frames, markers - markers0, sim,
+                      1e3 * cpu)
+        self.assertGreaterEqual(frames, MIN_FRAMES * self.camera_rate * sim,
                                 "%s: too few camera frames while idle" % when)
         self.assertEqual(markers - markers0, 0, "%s: ar_pose_marker while disabled" % when)
-        self.assertLess(cpu, IDLE_CPU, "%s: detector CPU %.1f %% while disabled" % (when, 100 * cpu))
+        self.assertLess(cpu, IDLE_CPU, "%s: detector CPU %.2f ms a frame while disabled"
+                        % (when, 1e3 * cpu))
         self.idle_cpu = cpu
         return cpu
 
@@ -179,10 +174,13 @@ class DebugTopicsTest(unittest.TestCase):
         markers0 = self.rec.counts()[1]
         self.assertTrue(wait_sim(lambda: self.rec.counts()[1] > markers0 + 5, GOAL_SIM),
                         "no ar_pose_marker during the goal")
-        cpu = cpu_share(self.pid)
+        markers0, cpu0 = self.rec.counts()[1], cpu_seconds(self.pid)
+        self.assertTrue(wait_sim(lambda: self.rec.counts()[1] >= markers0 + ACTIVE_FRAMES,
+                                 GOAL_SIM), "ar_pose_marker stopped during the goal")
+        cpu = (cpu_seconds(self.pid) - cpu0) / (self.rec.counts()[1] - markers0)
         self.assertGreater(cpu, self.idle_cpu + ACTIVE_CPU,
-                           "detector CPU %.1f %% while enabled, %.1f %% idle"
-                           % (100 * cpu, 100 * self.idle_cpu))
+                           "detector CPU %.2f ms a frame while enabled, %.2f ms idle"
+                           % (1e3 * cpu, 1e3 * self.idle_cpu))
         return cpu
 
     def assert_poses(self):
