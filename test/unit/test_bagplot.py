@@ -8,7 +8,7 @@ from rosbags.rosbag1 import Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from autocharge import geometry
-from autocharge.analysis import bagplot
+from autocharge.analysis import bagplot, bagread
 from autocharge.docking.database import Dock
 
 POSITION_TOL = 1e-6  # [m] float64 through the bag and back, plus one rigid-transform chain
@@ -82,7 +82,7 @@ class Bag:
                           orientation=o)
 
     def docking_state(self, stamp, phase, d=0.0, a=0.0, o=0.0, v=0.0, w=0.0):
-        return self.T[DS](header=self.header(stamp), phase=phase, distance=d, angle=a,
+        return self.T[DS](header=self.header(stamp), phase=phase, error_code="", distance=d, angle=a,
                           orientation=o, desired_orientation=math.nan, linear=v, angular=w)
 
     def markers(self, stamp, items):
@@ -169,16 +169,16 @@ def run_bag(tmp_path_factory):
 # --- topic selection ----------------------------------------------------------------------
 
 def test_topic_matches_by_namespace_suffix():
-    assert bagplot.topic_matches("/odom", "odom")
-    assert bagplot.topic_matches("/robot/odom", "odom")
-    assert bagplot.topic_matches("robot/odom", "odom")
-    assert bagplot.topic_matches("/ground_truth/odom", "ground_truth/odom")
-    assert not bagplot.topic_matches("/my_odom", "odom")
-    assert not bagplot.topic_matches("/odom/raw", "odom")
+    assert bagread.topic_matches("/odom", "odom")
+    assert bagread.topic_matches("/robot/odom", "odom")
+    assert bagread.topic_matches("robot/odom", "odom")
+    assert bagread.topic_matches("/ground_truth/odom", "ground_truth/odom")
+    assert not bagread.topic_matches("/my_odom", "odom")
+    assert not bagread.topic_matches("/odom/raw", "odom")
 
 
 def test_select_topics_prefers_the_longest_suffix_then_the_least_namespaced():
-    chosen, notes = bagplot.select_topics({
+    chosen, notes = bagread.select_topics({
         "/ground_truth/odom": ODOM, "/robot/odom": ODOM, "/odom": ODOM, "/my_odom": ODOM,
         "/cmd_vel": "geometry_msgs/msg/TwistStamped", "/robot/cmd_vel": TWIST,
         "/robot/docking_state": DS, "/ar_pose_marker": "ar_track_alvar_msgs/msg/AlvarMarkers"})
@@ -203,7 +203,7 @@ def test_read_bag_values_times_and_bad_rows(tmp_path):
               bag.markers(5.5, [(3, (1.0, 0.1, 0.2), q), (4, (2.0, 0.0, 0.0), (0, 0, 0, 2.0))]),
               6.07)
     bag.close()
-    data = bagplot.read_bag(str(tmp_path / "small.bag"))
+    data = bagread.read_bag(str(tmp_path / "small.bag"))
 
     truth = data.get("truth")
     assert truth.topic == "/ground_truth/odom"
@@ -232,23 +232,23 @@ def test_read_bag_values_times_and_bad_rows(tmp_path):
 
 
 def test_read_bag_errors(tmp_path):
-    with pytest.raises(bagplot.BagError):
-        bagplot.read_bag(str(tmp_path / "missing.bag"))
+    with pytest.raises(bagread.BagError):
+        bagread.read_bag(str(tmp_path / "missing.bag"))
     junk = tmp_path / "junk.bag"
     junk.write_bytes(b"not a bag at all\n" * 10)
-    with pytest.raises(bagplot.BagError):
-        bagplot.read_bag(str(junk))
+    with pytest.raises(bagread.BagError):
+        bagread.read_bag(str(junk))
 
 
 # --- time matching ------------------------------------------------------------------------
 
 def test_match_by_time_takes_the_latest_not_too_old():
-    idx = bagplot.match_by_time([-0.5, 0.0, 0.5, 1.2, 2.6, 5.0], [0.0, 1.0, 2.0], max_age=0.5)
+    idx = bagread.match_by_time([-0.5, 0.0, 0.5, 1.2, 2.6, 5.0], [0.0, 1.0, 2.0], max_age=0.5)
     assert list(idx) == [-1, 0, 0, 1, -1, -1]
 
 
 def test_interpolate_inside_range_and_gaps_only():
-    out = bagplot.interpolate([0.5, 1.5, 3.0, 4.0, -1.0, 5.0, 0.0], [0.0, 1.0, 2.0, 4.0],
+    out = bagread.interpolate([0.5, 1.5, 3.0, 4.0, -1.0, 5.0, 0.0], [0.0, 1.0, 2.0, 4.0],
                               [0.0, 10.0, 20.0, 40.0], max_gap=1.5)
     np.testing.assert_allclose(out[:2], [5.0, 15.0])
     assert math.isnan(out[2])  # 2 s gap between 2 and 4
@@ -259,9 +259,9 @@ def test_interpolate_inside_range_and_gaps_only():
 def test_phase_switches():
     t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
     phases = ["waiting", "phase1", "phase1", "phase2", "phase2", "docked"]
-    assert bagplot.phase_switches(t, phases) == [(0.0, "waiting"), (1.0, "phase1"),
+    assert bagread.phase_switches(t, phases) == [(0.0, "waiting"), (1.0, "phase1"),
                                                  (3.0, "phase2"), (5.0, "docked")]
-    assert bagplot.phase_switches([], []) == []
+    assert bagread.phase_switches([], []) == []
 
 
 # --- geometry -----------------------------------------------------------------------------
@@ -308,7 +308,7 @@ def test_offset_points_and_align_planar():
 # --- whole run ----------------------------------------------------------------------------
 
 def test_speeds_are_paired_with_the_distance_they_answer(run_bag):
-    data = bagplot.read_bag(str(run_bag))
+    data = bagread.read_bag(str(run_bag))
     d, v, w, phases = bagplot.speeds_against_distance(data)
     assert len(d) == len(RUN_T)
     np.testing.assert_allclose(v, linear_of(d), atol=1e-12)
@@ -320,15 +320,15 @@ def test_speeds_are_paired_with_the_distance_they_answer(run_bag):
 
 
 def test_phase_switches_of_the_run(run_bag):
-    ds = bagplot.read_bag(str(run_bag)).get("docking_state")
-    sw = bagplot.phase_switches(ds["t"], ds["phase"])
+    ds = bagread.read_bag(str(run_bag)).get("docking_state")
+    sw = bagread.phase_switches(ds["t"], ds["phase"])
     assert [p for _, p in sw] == ["phase1", "phase2", "docked"]
     np.testing.assert_allclose([t for t, _ in sw], [100.0 + CMD_DELAY, PHASE1_END + CMD_DELAY,
                                                     PHASE2_END + CMD_DELAY], atol=TIME_TOL)
 
 
 def test_detector_against_truth(run_bag):
-    data = bagplot.read_bag(str(run_bag))
+    data = bagread.read_bag(str(run_bag))
     t, det, tru = bagplot.detector_against_truth(data, CAMERA_OFFSET, DOCKS)
     assert len(t) == len(RUN_T)
     # matched on header stamps, so the 0.03 s receive delay of the markers does not show
@@ -352,7 +352,7 @@ def test_main_writes_every_figure(run_bag, tmp_path, capsys):
 
 def test_the_detector_check_needs_a_dock_with_the_markers_tag(run_bag, tmp_path, capsys):
     # the package's database has tag 0 only: the run's tag 7 is no station's
-    assert bagplot.detector_against_truth(bagplot.read_bag(str(run_bag))) is None
+    assert bagplot.detector_against_truth(bagread.read_bag(str(run_bag))) is None
     assert bagplot.main([str(run_bag), "--out", str(tmp_path / "p")]) == 0
     assert "detector.png skipped" in capsys.readouterr().out
 

@@ -91,6 +91,22 @@ def test_summary_counts_charged_and_uses_the_errors_of_every_stopped_attempt():
                      "distance_mm_median", "real_time_factor"]
 
 
+def test_a_failed_docking_is_stopped_but_not_docked():
+    base = dict(heading_error=0.0, distance_error=0.0, path_length=2.0, real_time_factor=1.0,
+                pad_offset=0.0, pad_along=0.0, pad_across=0.0, time=30.0)
+    results = [dict(base, result="charged", docked=True, stopped=True, lateral_error=0.001),
+               dict(base, result="failed", failure="failed_to_detect_dock", docked=False,
+                    stopped=True, lateral_error=0.3),
+               dict(base, result="failed", failure="", docked=False, stopped=True,
+                    lateral_error=0.1)]
+    s = bm.summarize(results)
+    assert (s["attempts"], s["charged"], s["docked"], s["stopped"]) == (3, 1, 1, 3)
+    assert s["outcomes"] == {"charged": 1, "failed": 2}
+    assert s["failures"] == {"failed_to_detect_dock": 1, "unknown": 1}
+    # errors over the stopped ones: |lateral| 0.001, 0.3, 0.1 -> median 0.1
+    assert s["lateral_error"]["median"] == pytest.approx(0.1, abs=TOL)
+
+
 def test_infrastructure_breaks_stay_outside_the_success_rate():
     ok = dict(result="charged", docked=True, lateral_error=0.001, heading_error=0.0,
               distance_error=0.0, pad_offset=0.001, path_length=2.0, time=25.0,

@@ -4,8 +4,8 @@ import math
 import pytest
 
 from autocharge.sim.judge import (CHARGED, CONTACT, DOCKED_NOT_CHARGING, LEFT_ENVELOPE,
-                                   TAG_LOST, TIME_LIMIT, DockEvaluator, EvaluationConfig,
-                                   summary_line)
+                                   RESULT_FAILED, RESULT_TAG_LOST, TIME_LIMIT, DockEvaluator,
+                                   EvaluationConfig, summary_line)
 
 TOL = 1e-9
 CONFIRM = 2.0  # [s] charge_confirm_time
@@ -55,6 +55,37 @@ def test_stopped_off_the_pad_is_docked_not_charging():
     assert out.lateral_error == pytest.approx(0.05, abs=TOL)
 
 
+def test_a_failed_docking_that_stopped_is_failed_never_docked():
+    """The smooth controller gave up (its search found no tag) and stopped the robot 3.2 m
+    away: a failure with the controller's code, not docked_not_charging, and docked: no."""
+    e = ev(settle_speed=0.002)
+    assert e.update(0.0, 3.2, 0.1, math.pi, 0.01, "failed", False, False, (2.9, 0.1),
+                    "failed_to_detect_dock") is None  # still slowing down
+    assert e.update(0.5, 3.2, 0.1, math.pi, 0.0, "failed", False, False, (2.9, 0.1),
+                    "failed_to_detect_dock") is None
+    assert e.update(2.4, 3.2, 0.1, math.pi, 0.0, "failed", False, False, (2.9, 0.1),
+                    "failed_to_detect_dock") is None  # 1.9 s at rest: not yet
+    out = e.update(2.5, 3.2, 0.1, math.pi, 0.0, "failed", False, False, (2.9, 0.1),
+                   "failed_to_detect_dock")
+    assert out.result == RESULT_FAILED and out.failure == "failed_to_detect_dock"
+    assert not out.docked and not out.charged and out.stopped
+    assert out.time == pytest.approx(2.5, abs=TOL)
+    assert out.distance_error == pytest.approx(3.2 - 0.25, abs=TOL)
+    line = summary_line(out, 1.0)
+    assert line.startswith("charged: no docked: no result: failed ")
+
+
+def test_a_failed_docking_on_the_pad_is_still_failed():
+    """failed_to_charge on the pad, the pad charging late: the controller's verdict stands."""
+    e = ev()
+    assert e.update(0.0, 0.25, 0.0, math.pi, 0.0, "failed", False, False, (0.0, 0.0),
+                    "failed_to_charge") is None
+    assert e.update(1.0, 0.25, 0.0, math.pi, 0.0, "failed", False, True) is None
+    out = e.update(2.0, 0.25, 0.0, math.pi, 0.0, "failed", False, True, (0.0, 0.0),
+                   "failed_to_charge")
+    assert out.result == RESULT_FAILED and not out.docked and not out.charged
+
+
 def test_waiting_for_charge_is_not_a_stop():
     """The smooth controller waits for the charge, then retries: not judged while it waits."""
     e = ev()
@@ -70,7 +101,7 @@ def test_tag_lost_for_longer_than_the_limit_fails():
     e = ev(tag_lost_limit=5.0)
     assert e.update(0.0, 2.0, 0.0, math.pi, 0.0, "tag_lost", False) is None
     assert e.update(4.9, 2.0, 0.0, math.pi, 0.0, "tag_lost", False) is None
-    assert e.update(5.1, 2.0, 0.0, math.pi, 0.0, "tag_lost", False).result == TAG_LOST
+    assert e.update(5.1, 2.0, 0.0, math.pi, 0.0, "tag_lost", False).result == RESULT_TAG_LOST
 
 
 def test_time_limit_and_envelope():

@@ -4,12 +4,12 @@ a charger is connected, for the real robot, whose firmware publishes only the vo
 The charge is read off a straight line from ``voltage_empty`` (0) to ``voltage_full`` (1), the
 same line autocharge.sim.charger.Battery uses in the simulation. A charger is seen by the step it
 puts on the terminal voltage (the simulated pad lifts it by ``charge_voltage_rise`` = 0.2 V):
-CHARGING once the voltage has risen by ``rise_threshold`` above its minimum of the last
+STATUS_CHARGING once the voltage has risen by ``rise_threshold`` above its minimum of the last
 ``window`` seconds; back to DISCHARGING once it has fallen by ``rise_threshold`` below its
 maximum since charging began (the hysteresis keeps a long charge, whose voltage keeps rising,
 from reading as discharging when the step leaves the window). While charging, the percentage
-is taken from the voltage less ``charge_voltage_rise``; FULL when that reaches voltage_full.
-A missing, non-finite or implausible voltage gives UNKNOWN with the reason.
+is taken from the voltage less ``charge_voltage_rise``; STATUS_FULL when that reaches voltage_full.
+A missing, non-finite or implausible voltage gives STATUS_UNKNOWN with the reason.
 """
 import collections
 import dataclasses
@@ -17,10 +17,10 @@ import math
 
 from autocharge.config import ConfigError, check
 
-UNKNOWN = "unknown"
-DISCHARGING = "discharging"
-CHARGING = "charging"
-FULL = "full"
+STATUS_UNKNOWN = "unknown"
+STATUS_DISCHARGING = "discharging"
+STATUS_CHARGING = "charging"
+STATUS_FULL = "full"
 
 
 @dataclasses.dataclass
@@ -54,15 +54,15 @@ class BatteryMonitorConfig:
 
 @dataclasses.dataclass(frozen=True)
 class BatteryReading:
-    status: str          # UNKNOWN, DISCHARGING, CHARGING or FULL
-    voltage: float       # [V] the last good voltage; NaN while UNKNOWN
-    percentage: float    # [-] state of charge 0..1; NaN while UNKNOWN
-    reason: str = ""     # why UNKNOWN (empty otherwise)
+    status: str          # STATUS_UNKNOWN, STATUS_DISCHARGING, STATUS_CHARGING or STATUS_FULL
+    voltage: float       # [V] the last good voltage; NaN while STATUS_UNKNOWN
+    percentage: float    # [-] state of charge 0..1; NaN while STATUS_UNKNOWN
+    reason: str = ""     # why STATUS_UNKNOWN (empty otherwise)
 
 
 class BatteryMonitor:
     """``update(t, voltage)`` with time [s] and a new voltage [V], or ``voltage=None`` to only
-    let time pass (a timer: the reading turns UNKNOWN when the voltage stops coming) ->
+    let time pass (a timer: the reading turns STATUS_UNKNOWN when the voltage stops coming) ->
     BatteryReading."""
 
     def __init__(self, cfg):
@@ -84,19 +84,19 @@ class BatteryMonitor:
             if not self._bad:
                 self._add(float(t), float(voltage))
         if self._bad:
-            return BatteryReading(UNKNOWN, math.nan, math.nan, self._bad)
+            return BatteryReading(STATUS_UNKNOWN, math.nan, math.nan, self._bad)
         if not self._history:
-            return BatteryReading(UNKNOWN, math.nan, math.nan, "no battery voltage yet")
+            return BatteryReading(STATUS_UNKNOWN, math.nan, math.nan, "no battery voltage yet")
         age = t - self._history[-1][0]
         if age > c.stale_timeout:
-            return BatteryReading(UNKNOWN, math.nan, math.nan,
+            return BatteryReading(STATUS_UNKNOWN, math.nan, math.nan,
                                   "no battery voltage for %.1f s" % age)
         v = self._history[-1][1]
         rest = v - c.charge_voltage_rise if self.charging else v  # the charger's lift taken off
         pct = min(1.0, max(0.0, (rest - c.voltage_empty) / (c.voltage_full - c.voltage_empty)))
-        status = DISCHARGING
+        status = STATUS_DISCHARGING
         if self.charging:
-            status = FULL if rest >= c.voltage_full else CHARGING
+            status = STATUS_FULL if rest >= c.voltage_full else STATUS_CHARGING
         return BatteryReading(status, v, pct)
 
     def _rejected(self, voltage):

@@ -25,6 +25,7 @@ from autocharge.docking.measurement import DistanceAngle
 from autocharge.geometry import Pose2D, compose, inverse, wrap_angle
 from autocharge.docking.station_filter import base_in_station
 from autocharge.robot_model import from_urdf
+from autocharge.sim.judge import CHARGED, CONTACT, RESULT_FAILED
 
 
 def station_pose(dock):
@@ -142,20 +143,29 @@ INFRASTRUCTURE = "infrastructure"  # result of an attempt whose every try broke 
 
 def summarize(results):
     """Summary dict of per-attempt result dicts (keys as dock_monitor's JSON). Success is
-    charged; the thesis's "stopped" criterion is counted beside it; the errors are over every
-    attempt that ended stopped (charged or not). Attempts that never reached the docking
+    charged; the thesis's "docked" criterion (the controller stopped the robot docked, never a
+    failed docking) is counted beside it, and "stopped" (docked or failed, at rest); the errors
+    are over every attempt that ended stopped (charged or not), failed ones counted by their
+    controller's failure code (``failures``). Attempts that never reached the docking
     (result ``infrastructure``: the launch broke in start-up on every try) are counted apart,
     outside ``attempts`` and so outside success_rate's denominator."""
     broken_start = [r for r in results if r.get("result") == INFRASTRUCTURE]
     results = [r for r in results if r.get("result") != INFRASTRUCTURE]
     n = len(results)
-    charged = [r for r in results if r.get("result") == "charged"]
-    stopped = [r for r in results if r.get("docked")]
+    charged = [r for r in results if r.get("result") == CHARGED]
+    docked = [r for r in results if r.get("docked")]
+    # results written before failed was told apart have no "stopped": it was "docked" there
+    stopped = [r for r in results if r.get("stopped", r.get("docked"))]
     low, high = wilson_interval(len(charged), n)
     reasons = {}
     for r in results:
         reasons[r.get("result", "broken")] = reasons.get(r.get("result", "broken"), 0) + 1
-    out = dict(attempts=n, charged=len(charged), stopped=len(stopped),
+    failures = {}
+    for r in results:
+        if r.get("result") == RESULT_FAILED:
+            failures[r.get("failure") or "unknown"] = failures.get(r.get("failure") or "unknown", 0) + 1
+    out = dict(attempts=n, charged=len(charged), docked=len(docked), stopped=len(stopped),
+               failures=failures,
                success_rate=(len(charged) / n if n else float("nan")), success_ci95=(low, high),
                stopped_rate=(len(stopped) / n if n else float("nan")), outcomes=reasons)
     for key in ("lateral_error", "heading_error", "distance_error", "pad_offset", "path_length"):
@@ -163,7 +173,7 @@ def summarize(results):
     out["time"] = stats([r.get("time") for r in charged])._asdict()  # [s] to charge
     out["pad_offset_along"] = stats([r.get("pad_along") for r in stopped])._asdict()
     out["pad_offset_across"] = stats([r.get("pad_across") for r in stopped])._asdict()
-    out["contacts"] = reasons.get("contact", 0)
+    out["contacts"] = reasons.get(CONTACT, 0)
     out["real_time_factor"] = stats([r.get("real_time_factor") for r in results]).median
     out["wall_timeouts"] = sum(int(r.get("wall_timeouts", 0) or 0) for r in results)
     out["attempts_with_wall_timeouts"] = sum(1 for r in results if r.get("wall_timeouts"))

@@ -25,18 +25,17 @@ from autocharge.docking.database import load_docks, station_outline
 from autocharge.robot_model import package_file
 from autocharge.bench.launch import launch_retrying, log_problems, stop_all, stop_on_sigterm
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def commit():
     """The git commit of the package's checkout, "+dirty" when it has changes; "unknown"
     outside a git checkout (an installed package)."""
     try:
-        head = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD"], capture_output=True,
+        head = subprocess.run(["git", "-C", package_file(), "rev-parse", "HEAD"], capture_output=True,
                               text=True, timeout=10)
         if head.returncode != 0:
             return "unknown"
-        dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"],
+        dirty = subprocess.run(["git", "-C", package_file(), "status", "--porcelain", "--untracked-files=no"],
                                capture_output=True, text=True, timeout=10).stdout.strip()
         return head.stdout.strip() + ("+dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
@@ -271,7 +270,7 @@ def main(argv=None):
     s.update(seed=a.seed, noise=a.noise, width=a.width, height=a.height, renderer=a.renderer,
              controller=a.controller or "", drive=a.drive,
              chain_config=file_id(a.chain_config) if a.drive == "firmware" else "",
-             docking_config=file_id(a.docking_config or os.path.join(ROOT, "config", "docking.yaml")),
+             docking_config=file_id(a.docking_config or package_file("config", "docking.yaml")),
              time_limit=a.time_limit, poses_file=file_id(a.poses) if a.poses else "",
              docks_file=file_id(a.docks), dock=a.dock,
              poses_total=len(poses), shard=a.shard or "", commit=commit(),

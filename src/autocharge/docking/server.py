@@ -35,13 +35,13 @@ from autocharge.docking.dock import CameraTagDock
 from autocharge.docking.smooth import SmoothDockingController
 from autocharge.docking.types import (CHARGING, DOCKED, FAILED, Command, DockingError,
                                       FailedToDetectDock)
-from autocharge.docking.thesis import ThesisDocking
+from autocharge.docking.thesis import THESIS_STATES, ThesisDocking
 from autocharge.docking import two_phase as thesis
 from autocharge.docking import smooth
 from autocharge.docking import undocking
 from autocharge.docking.undocking import UNDOCKED, Undocking
 
-IDLE = "idle"
+IDLE = "idle"  # no task: before any goal and after a cancel
 CONTROLLERS = ("thesis", "smooth")
 SUCCESS_STATES = (DOCKED, CHARGING, UNDOCKED)
 TASK_FINAL_STATES = SUCCESS_STATES + (FAILED,)
@@ -57,6 +57,10 @@ FEEDBACK_STATES = {
     smooth.RETRY: "retry",
     smooth.WAITING_FOR_CHARGE: "wait_for_charge",
 }
+
+# every state docking_state's phase can have: idle and each core's, once, in this order
+NODE_STATES = tuple(dict.fromkeys((IDLE,) + smooth.SMOOTH_STATES + THESIS_STATES
+                                  + undocking.UNDOCKING_STATES))
 
 
 def feedback_state(state):

@@ -76,6 +76,8 @@ from autocharge.robot_model import from_urdf
 
 SEARCHING, STAGING, APPROACH, RETRY = "searching", "staging", "approach", "retry"
 MOVING_STATES = (STAGING, APPROACH, RETRY)
+# every state, in the order a docking goes through them (DockingState has each)
+SMOOTH_STATES = (SEARCHING, STAGING, APPROACH, RETRY, DOCKED, WAITING_FOR_CHARGE, CHARGING, FAILED)
 @dataclass
 class SmoothDockingConfig:
     distance_min: float = 0.25          # [m] docking point: camera this far in front of the tag

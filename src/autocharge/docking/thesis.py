@@ -17,9 +17,12 @@ import math
 from dataclasses import dataclass
 
 from autocharge.config import check
-from autocharge.docking.two_phase import TAG_LOST, WAITING, DockingController
+from autocharge.docking.two_phase import PHASES, TAG_LOST, WAITING, DockingController
 from autocharge.docking.types import (CHARGING, DOCKED, FAILED, FINAL_STATES, WAITING_FOR_CHARGE,
                                       Command, DockingTimeout, FailedToCharge, FailedToDetectDock)
+
+# every state: the thesis's phases and the task's own (DockingState has each)
+THESIS_STATES = PHASES + (WAITING_FOR_CHARGE, CHARGING, FAILED)
 
 
 @dataclass

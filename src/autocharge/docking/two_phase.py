@@ -51,6 +51,7 @@ from autocharge.docking.types import DOCKED
 from autocharge.geometry import all_finite
 
 WAITING, PHASE1, PHASE2, TAG_LOST = "waiting", "phase1", "phase2", "tag_lost"
+PHASES = (WAITING, PHASE1, PHASE2, TAG_LOST, DOCKED)  # every phase (DockingState has each)
 
 
 @dataclass

@@ -29,6 +29,8 @@ from autocharge.docking.types import (FAILED, Command, DockingTimeout, FailedToC
 INITIAL_PERCEPTION, UNDOCKING, WAITING_FOR_CHARGE_END, UNDOCKED = (
     "initial_perception", "undocking", "waiting_for_charge_end", "undocked")
 UNDOCKING_FINAL_STATES = (UNDOCKED, FAILED)
+# every state (DockingState has each)
+UNDOCKING_STATES = (INITIAL_PERCEPTION, UNDOCKING, WAITING_FOR_CHARGE_END, UNDOCKED, FAILED)
 
 
 @dataclass

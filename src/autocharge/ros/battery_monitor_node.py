@@ -16,17 +16,17 @@ import rospy
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Float32
 
-from autocharge.base.battery import (CHARGING, DISCHARGING, FULL, UNKNOWN, BatteryMonitor,
-                                        BatteryMonitorConfig)
+from autocharge.base.battery import (STATUS_CHARGING, STATUS_DISCHARGING, STATUS_FULL,
+                                     STATUS_UNKNOWN, BatteryMonitor, BatteryMonitorConfig)
 from autocharge.config import check
 from autocharge.ros import params
 from autocharge.ros.publishers import Publisher
 
 
-_STATUS = {UNKNOWN: BatteryState.POWER_SUPPLY_STATUS_UNKNOWN,
-           DISCHARGING: BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
-           CHARGING: BatteryState.POWER_SUPPLY_STATUS_CHARGING,
-           FULL: BatteryState.POWER_SUPPLY_STATUS_FULL}
+_STATUS = {STATUS_UNKNOWN: BatteryState.POWER_SUPPLY_STATUS_UNKNOWN,
+           STATUS_DISCHARGING: BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
+           STATUS_CHARGING: BatteryState.POWER_SUPPLY_STATUS_CHARGING,
+           STATUS_FULL: BatteryState.POWER_SUPPLY_STATUS_FULL}
 
 
 @dataclasses.dataclass
@@ -45,10 +45,10 @@ def to_msg(reading, stamp):
                        current=nan, charge=nan, capacity=nan, design_capacity=nan,
                        power_supply_status=_STATUS[reading.status],
                        power_supply_health=(BatteryState.POWER_SUPPLY_HEALTH_UNKNOWN
-                                            if reading.status == UNKNOWN
+                                            if reading.status == STATUS_UNKNOWN
                                             else BatteryState.POWER_SUPPLY_HEALTH_GOOD),
                        power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO,
-                       present=reading.status != UNKNOWN)
+                       present=reading.status != STATUS_UNKNOWN)
     msg.header.stamp = stamp
     return msg
 
@@ -73,13 +73,13 @@ class BatteryMonitorNode:
         stamp = rospy.Time.now()
         with self.lock:
             reading = self.monitor.update(stamp.to_sec())
-            if reading.status == UNKNOWN:  # a fresh reading went out with its voltage
+            if reading.status == STATUS_UNKNOWN:  # a fresh reading went out with its voltage
                 self.publish(reading, stamp)
 
     def publish(self, reading, stamp):
         """Publish one reading (lock held); log its state changes and bad input."""
         self.pub.publish(to_msg(reading, stamp))
-        if reading.status == UNKNOWN:
+        if reading.status == STATUS_UNKNOWN:
             rospy.logwarn_throttle(params.WARN_PERIOD, "battery_monitor: %s" % reading.reason)
         if reading.status != self.status:
             rospy.loginfo("battery_monitor: %s -> %s (%.2f V, %.0f %%)", self.status,

@@ -90,7 +90,8 @@ class DockMonitorNode:
         self.lock = threading.Lock()
         # every stream by stamp, so that a sample is judged with the phase and the charging of
         # its own sim time, whatever order the messages arrive in: (stamp [s], value) lists
-        self.phases = [(-math.inf, "waiting")]
+        # phases: (phase, the controller's failure code in phase failed)
+        self.phases = [(-math.inf, (DockingState.IDLE, ""))]
         self.charging = [(-math.inf, False)]
         self.samples = collections.deque()  # ground-truth samples not judged yet
         # camera frames the detector answered: stamp [s] -> the station's tag was in it. Counted
@@ -121,7 +122,7 @@ class DockMonitorNode:
         with self.lock:
             if self.evaluator.outcome is not None:  # judged: nothing more is kept (a launch
                 return                              # that runs on, a soak, must not grow)
-            self._add(self.phases, msg.header.stamp.to_sec(), msg.phase)
+            self._add(self.phases, msg.header.stamp.to_sec(), (msg.phase, msg.error_code))
             self.judge()
 
     def on_battery(self, msg):
@@ -201,9 +202,11 @@ class DockMonitorNode:
             receiver = t_world_base @ self.t_base_receiver
             yaw = math.atan2(cam[1, 0], cam[0, 0])
             speed = math.hypot(msg.twist.twist.linear.x, msg.twist.twist.linear.y)
+            phase, failure = self._at(self.phases, t)
             outcome = self.evaluator.update(
-                t, cam[0, 3], cam[1, 3], yaw, speed, self._at(self.phases, t), self.contact,
-                self._at(self.charging, t), charger.pad_offset(self.dock, receiver[:2, 3]))
+                t, cam[0, 3], cam[1, 3], yaw, speed, phase, self.contact,
+                self._at(self.charging, t), charger.pad_offset(self.dock, receiver[:2, 3]),
+                failure)
             if outcome is not None:
                 self.finish(outcome, t)
 
@@ -225,7 +228,7 @@ class DockMonitorNode:
         # frames stamped before the outcome: the one at its own stamp may still be in flight
         frames = [seen for stamp, seen in self.frames.items() if self.sim_start <= stamp < t]
         result = dict(outcome._asdict(), charged=outcome.charged, docked=outcome.docked,
-                      dock_id=self.dock.id, phase=self._at(self.phases, t),
+                      dock_id=self.dock.id, phase=self._at(self.phases, t)[0],
                       pad_offset=math.hypot(outcome.pad_along, outcome.pad_across),
                       real_time_factor=rtf, summary=line,
                       frames=len(frames), frames_missed=frames.count(False),

@@ -272,6 +272,7 @@ class DockingNode:
         task = self.runner.cycled  # the task this command comes from, if any
         nan = math.nan
         state = DockingState(phase=cmd.state, linear=cmd.linear, angular=cmd.angular,
+                             error_code=cmd.error.code if cmd.error is not None else "",
                              desired_orientation=nan, distance=nan, angle=nan, orientation=nan)
         state.header.stamp = stamp
         if task is not None:

@@ -11,20 +11,28 @@ lateral [m] = y, heading [rad] = wrap(yaw - pi), distance [m] = x - distance_min
 pad centre.
 
 Success is physical: the robot charges (the simulation's pad says so from ground truth) for
-``charge_confirm_time``. A robot the controller stopped elsewhere is docked_not_charging; the
-thesis's own criterion, "stopped", stays visible as ``Verdict.docked``.
+``charge_confirm_time``. A robot the controller stopped in its ``docked`` state elsewhere is
+docked_not_charging (the thesis's own criterion, ``Verdict.docked``); one stopped in ``failed``
+is failed, with the controller's failure code (``Verdict.failure``), and never docked, wherever
+it stands. ``Verdict.stopped``: the controller stopped the robot for good (docked or failed).
 """
 import math
 from dataclasses import dataclass
 from typing import NamedTuple, Optional  # noqa: F401 (Optional: type comment)
 
 from autocharge.config import check
+from autocharge.docking.two_phase import TAG_LOST
+from autocharge.docking.types import CHARGING, DOCKED, FAILED
 from autocharge.geometry import wrap_angle
 
-CHARGED, DOCKED_NOT_CHARGING, CONTACT, TAG_LOST, LEFT_ENVELOPE, TIME_LIMIT = (
-    "charged", "docked_not_charging", "contact", "tag_lost", "left_envelope", "time_limit")
-# controller phases (thesis and smooth controllers) in which it has stopped for good
-STOP_PHASES = ("docked", "charging", "failed")
+# results; the two named after a controller state take its name (the run ended in it)
+CHARGED, DOCKED_NOT_CHARGING, CONTACT, LEFT_ENVELOPE, TIME_LIMIT = (
+    "charged", "docked_not_charging", "contact", "left_envelope", "time_limit")
+RESULT_TAG_LOST = TAG_LOST  # the thesis's controller in tag_lost for tag_lost_limit
+RESULT_FAILED = FAILED      # the controller gave up (Verdict.failure: its failure code)
+DOCKED_RESULTS = (CHARGED, DOCKED_NOT_CHARGING)  # the thesis's "docked" criterion met
+# controller states (thesis and smooth controllers) in which it has stopped the robot docked
+DOCKED_STATES = (DOCKED, CHARGING)
 
 
 @dataclass
@@ -35,7 +43,8 @@ class EvaluationConfig:
     tag_lost_limit: float = 5.0   # [s] sim time in tag_lost before the run counts as failed
     envelope_radius: float = 4.5  # [m] farther than this from the tag: left the envelope
     charge_confirm_time: float = 2.0  # [s] sim time charging must hold to count as charged;
-    #                                   also how long a stopped robot off the pad is given
+    #                                   also how long a robot stopped off the pad (docked
+    #                                   or failed) is given
 
     def __post_init__(self):
         for name in ("distance_min", "time_limit", "settle_speed", "tag_lost_limit",
@@ -51,9 +60,10 @@ class Verdict(NamedTuple):
     time: float               # [s] sim time from start to outcome
     path_length: float        # [m] travelled by the camera
     min_clearance: float      # [m] smallest camera x in the station frame seen
-    stopped: bool             # the controller stopped the robot for good (the thesis's "docked")
+    stopped: bool             # the controller stopped the robot for good: docked or failed
     pad_along: float          # [m] receiver centre from the pad centre along the station x
     pad_across: float         # [m] ... and across (station y)
+    failure: str = ""         # RESULT_FAILED: the controller's failure code, "" if unknown
 
     @property
     def charged(self):
@@ -61,8 +71,9 @@ class Verdict(NamedTuple):
 
     @property
     def docked(self):
-        """The thesis's own criterion: the controller stopped the robot (wherever)."""
-        return self.stopped
+        """The thesis's own criterion: the controller stopped the robot docked (wherever);
+        never for a failed docking."""
+        return self.result in DOCKED_RESULTS
 
 
 class DockEvaluator:
@@ -77,7 +88,8 @@ class DockEvaluator:
         self.min_clearance = math.inf   # [m]
         self.tag_lost_since = None      # [s]
         self.charging_since = None      # [s]
-        self.stopped_since = None       # [s] stopped for good and not charging
+        self.stopped_since = None       # [s] stopped docked for good and not charging
+        self.failed_since = None        # [s] stopped in the controller's failed state
         self.outcome = None             # type: Optional[Verdict]
 
     def errors(self, x, y, yaw):
@@ -88,11 +100,12 @@ class DockEvaluator:
     def _since(since, t, condition):
         return (t if since is None else since) if condition else None
 
-    def update(self, t, x, y, yaw, speed, phase, contact, charging=False, pad_offset=(0.0, 0.0)):
+    def update(self, t, x, y, yaw, speed, phase, contact, charging=False, pad_offset=(0.0, 0.0),
+               failure=""):
         """One ground-truth sample: time [s], camera pose in the station frame [m, m, rad], its
         speed [m/s], the controller's last phase (string), whether the robot touches the
-        station or wall, whether it charges (ground truth) and its receiver's offset from the
-        pad centre (along, across) [m]."""
+        station or wall, whether it charges (ground truth), its receiver's offset from the
+        pad centre (along, across) [m] and, in phase failed, the controller's failure code."""
         if self.outcome is not None:
             return self.outcome
         c = self.config
@@ -104,12 +117,17 @@ class DockEvaluator:
         self.min_clearance = min(self.min_clearance, x)
         elapsed = t - self.start_time
         self.charging_since = self._since(self.charging_since, t, charging)
-        stopped = phase in STOP_PHASES and abs(speed) < c.settle_speed and not charging
+        at_rest = abs(speed) < c.settle_speed
+        stopped = phase in DOCKED_STATES and at_rest and not charging
         self.stopped_since = self._since(self.stopped_since, t, stopped)
-        self.tag_lost_since = self._since(self.tag_lost_since, t, phase == "tag_lost")
+        # a failure is final whatever the pad says: the controller reports it to its client
+        self.failed_since = self._since(self.failed_since, t, phase == FAILED and at_rest)
+        self.tag_lost_since = self._since(self.tag_lost_since, t, phase == TAG_LOST)
         result = None
         if contact:
             result = CONTACT
+        elif self.failed_since is not None and t - self.failed_since >= c.charge_confirm_time:
+            result = RESULT_FAILED
         elif self.charging_since is not None and t - self.charging_since >= c.charge_confirm_time:
             result = CHARGED
         elif self.stopped_since is not None and t - self.stopped_since >= c.charge_confirm_time:
@@ -119,13 +137,14 @@ class DockEvaluator:
         elif elapsed > c.time_limit:
             result = TIME_LIMIT
         elif self.tag_lost_since is not None and t - self.tag_lost_since > c.tag_lost_limit:
-            result = TAG_LOST
+            result = RESULT_TAG_LOST
         if result is None:
             return None
         lateral, heading, distance = self.errors(x, y, yaw)
         self.outcome = Verdict(result, lateral, heading, distance, elapsed, self.path_length,
-                               self.min_clearance, result in (CHARGED, DOCKED_NOT_CHARGING),
-                               pad_offset[0], pad_offset[1])
+                               self.min_clearance, result in DOCKED_RESULTS + (RESULT_FAILED,),
+                               pad_offset[0], pad_offset[1],
+                               failure if result == RESULT_FAILED else "")
         return self.outcome
 
 

@@ -22,11 +22,10 @@ from autocharge import geometry, kinematics
 from autocharge.perception import tag_image
 from autocharge.config import ConfigError, check
 from autocharge.docking.database import Dock, load_docks
-from autocharge.robot_model import load_robot
+from autocharge.robot_model import TAG_LINK, load_robot  # TAG_LINK: the tag picture's link
 from autocharge.sim import raster
 from autocharge.sim.tag_mesh import write_tag_mesh
 
-TAG_LINK = "tag"    # link of station.urdf whose mesh is the tag picture
 PAD_RGBA = (0.15, 0.45, 0.25, 1.0)  # the charging pads' colour
 PAD_THICKNESS = 0.001               # [m] drawn on the floor, no collision
 GRAVITY = 9.81      # [m/s^2]

@@ -24,13 +24,14 @@ import time
 import tty
 from pathlib import Path
 
+from autocharge.robot_model import package_file
 from autocharge.rosserial import codec, messages
 
-ROOT = Path(__file__).resolve().parents[1]
-BENCH_EXE = ROOT / "firmware" / "sim" / "build" / "base_bench"
-FIRMWARE_ELF = ROOT / "firmware" / "build" / "autocharge_base.elf"
-BRIDGE_CONFIG = ROOT / "config" / "serial_bridge.yaml"
-CHAIN_LAUNCH = ROOT / "test" / "rostest" / "includes" / "robot_chain.launch.xml"
+CHECKOUT = Path(package_file())  # the package's top folder
+BENCH_EXE = CHECKOUT / "firmware" / "sim" / "build" / "base_bench"
+FIRMWARE_ELF = CHECKOUT / "firmware" / "build" / "autocharge_base.elf"
+BRIDGE_CONFIG = CHECKOUT / "config" / "serial_bridge.yaml"
+CHAIN_LAUNCH = CHECKOUT / "test" / "rostest" / "includes" / "robot_chain.launch.xml"
 
 STATE_PERIOD = 0.1   # [s] simulated time between two STATE lines
 START_WAIT = 5.0     # [s] longest wait for the bench's header lines
