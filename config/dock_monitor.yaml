@@ -14,7 +14,8 @@ time_limit: 120.0
 # [m/s] stopped: the controller has stopped for good and the robot is slower. Default 0.002.
 settle_speed: 0.002
 # [s] sim time charging must hold to count as charged; a robot stopped off the pad is given as
-# long before it counts as docked_not_charging. Default 2.0.
+# long before it counts as docked_not_charging, one stopped in failed before it counts as failed.
+# Default 2.0.
 charge_confirm_time: 2.0
 # [s] sim time in tag_lost before the run counts as failed. Default 5.0.
 tag_lost_limit: 5.0

@@ -21,6 +21,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
 from autocharge.bench import envelope as bm
+from autocharge.sim.judge import CHARGED, DOCKED_NOT_CHARGING, RESULT_FAILED
 from autocharge.docking.database import load_docks, station_outline
 from autocharge.robot_model import package_file
 from autocharge.bench.launch import launch_retrying, log_problems, stop_all, stop_on_sigterm
@@ -101,7 +102,7 @@ def check_logs(r, out):
 
 def progress(results, n, t0):
     done = len(results)
-    ok = sum(r["result"] == "charged" for r in results)
+    ok = sum(r["result"] == CHARGED for r in results)
     retried = sum(r.get("retries", 0) for r in results)
     eta = (time.monotonic() - t0) / done * (n - done) if done else float("nan")
     bar = "#" * int(30 * done / n)
@@ -121,7 +122,7 @@ def plot_envelope(results, docks, path):
         far = 4.0  # [m] of the tag's perpendicular line drawn
         ax.plot([dock.x, dock.x + far * math.cos(dock.yaw)], [dock.y, dock.y + far * math.sin(dock.yaw)],
                 color="0.6", lw=0.8, ls="--")
-    colours = {"charged": "tab:green", "docked_not_charging": "tab:orange"}
+    colours = {CHARGED: "tab:green", DOCKED_NOT_CHARGING: "tab:orange"}
     for r in results:
         s = r["start"]
         c = colours.get(r["result"], "tab:red")
@@ -130,14 +131,15 @@ def plot_envelope(results, docks, path):
         if r.get("docked"):
             ax.annotate("%.0f" % (abs(r.get("pad_offset", float("nan"))) * 1e3), (s["x"], s["y"]),
                         fontsize=6, xytext=(3, 3), textcoords="offset points")
-        else:
-            ax.annotate(r["result"], (s["x"], s["y"]), fontsize=6, color="tab:red",
+        else:  # a failure: the controller's code when it gave up
+            label = (r.get("failure") or r["result"]) if r["result"] == RESULT_FAILED else r["result"]
+            ax.annotate(label, (s["x"], s["y"]), fontsize=6, color="tab:red",
                         xytext=(3, -8), textcoords="offset points")
     ax.set_aspect("equal")
     ax.set_xlabel("world x [m]")
     ax.set_ylabel("world y [m]")
-    ax.set_title("start poses: green charged, orange stopped off the pad (label: receiver to "
-                 "pad centre [mm]), red failed", fontsize=9)
+    ax.set_title("start poses: green charged, orange docked off the pad (label: receiver to "
+                 "pad centre [mm]), red failed (label: why)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -149,7 +151,8 @@ def report(s, results, out, docks_file):
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(s, f, indent=1)
     plot_envelope(results, load_docks(docks_file), os.path.join(out, "envelope.png"))
-    print("errors of the %d attempts that ended stopped; time: to charge" % s["stopped"])
+    print("errors of the %d attempts that ended stopped (docked or failed); time: to charge"
+          % s["stopped"])
     print("%-16s %10s %10s %10s" % ("", "median", "p95", "max"))
     for key, scale, unit in (("lateral_error", 1e3, "mm"), ("heading_error", math.degrees(1), "deg"),
                              ("distance_error", 1e3, "mm"), ("pad_offset", 1e3, "mm"),
@@ -158,10 +161,14 @@ def report(s, results, out, docks_file):
         print("%-16s %10.2f %10.2f %10.2f  [%s]" % (key, st["median"] * scale, st["p95"] * scale,
                                                    st["max"] * scale, unit))
     print("outcomes: %s" % ", ".join("%s %d" % kv for kv in sorted(s["outcomes"].items())))
-    print("charged %d of %d (%.1f %%, 95 %% interval %.1f-%.1f %%); stopped (the thesis's criterion) "
-          "%d (%.1f %%)" % (s["charged"], s["attempts"], 100 * s["success_rate"],
-                             100 * s["success_ci95"][0], 100 * s["success_ci95"][1], s["stopped"],
-                             100 * s["stopped_rate"]))
+    if s.get("failures"):
+        print("failed, by the controller's failure: %s"
+              % ", ".join("%s %d" % kv for kv in sorted(s["failures"].items())))
+    print("charged %d of %d (%.1f %%, 95 %% interval %.1f-%.1f %%); docked (the thesis's criterion) "
+          "%d; stopped (docked or failed) %d (%.1f %%)"
+          % (s["charged"], s["attempts"], 100 * s["success_rate"], 100 * s["success_ci95"][0],
+             100 * s["success_ci95"][1], s.get("docked", s["stopped"]), s["stopped"],
+             100 * s["stopped_rate"]))
     print("wall-clock waits expired: %d in %d attempts (0: the run did not depend on load)"
           % (s["wall_timeouts"], s["attempts_with_wall_timeouts"]))
     print("launches that broke in start-up and were tried again: %d in %d attempts; attempts "
@@ -193,7 +200,7 @@ def merge(dirs, out, docks_file):
     return 0
 
 
-def main(argv=None):
+def parser():
     ap = argparse.ArgumentParser(prog="benchmark", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=200, help="attempts (default 200)")
@@ -225,23 +232,12 @@ def main(argv=None):
     ap.add_argument("--merge", nargs="+", metavar="DIR",
                     help="merge the shard folders DIR... into --out instead of running")
     ap.add_argument("--out", default="out/bench", help="output folder")
-    a = ap.parse_args(argv)
+    return ap
 
-    out = os.path.abspath(a.out)
-    a.docks = os.path.abspath(a.docks)
-    if a.merge:
-        return merge(a.merge, out, a.docks)
-    docks = load_docks(a.docks)
-    a.dock = a.dock or next(iter(docks))
-    if a.dock not in docks:
-        ap.error("dock %r is not in %s (%s)" % (a.dock, a.docks, ", ".join(docks)))
-    os.makedirs(out, exist_ok=True)
-    # the envelope around the dock's station: its pose from the database, the camera the URDF's
-    env = bm.Envelope(station=bm.station_pose(docks[a.dock]))
-    poses = bm.read_poses(a.poses) if a.poses else bm.sample_start_poses(a.n, a.seed, env)
-    indices = list(range(len(poses)))
-    if a.shard:
-        indices = bm.shard_indices(len(poses), bm.parse_shard(a.shard))
+
+def run_attempts(indices, poses, a, out):
+    """Every attempt of ``indices`` on ``a.jobs`` workers; the results sorted by attempt, their
+    logs checked once every launch has ended. None when stopped by Ctrl-C (the others raise)."""
     results, t0 = [], time.monotonic()
     teardown = []  # launches still stopping their nodes after their result
     stop_on_sigterm()
@@ -258,7 +254,7 @@ def main(argv=None):
             stop_all()
             sys.stderr.write("\nbenchmark: stopped, %d attempts done\n" % len(results))
             if isinstance(e, KeyboardInterrupt):
-                return 130  # as a shell reports a program ended by Ctrl-C
+                return None
             raise
     for launch in teardown:
         launch.wait()
@@ -266,6 +262,31 @@ def main(argv=None):
     results.sort(key=lambda r: r["attempt"])
     for r in results:  # every launch has ended: its logs are complete
         check_logs(r, out)
+    return results
+
+
+def main(argv=None):
+    ap = parser()
+    a = ap.parse_args(argv)
+    out = os.path.abspath(a.out)
+    a.docks = os.path.abspath(a.docks)
+    if a.merge:
+        return merge(a.merge, out, a.docks)
+    docks = load_docks(a.docks)
+    a.dock = a.dock or next(iter(docks))
+    if a.dock not in docks:
+        ap.error("dock %r is not in %s (%s)" % (a.dock, a.docks, ", ".join(docks)))
+    os.makedirs(out, exist_ok=True)
+    # the envelope around the dock's station: its pose from the database, the camera the URDF's
+    env = bm.Envelope(station=bm.station_pose(docks[a.dock]))
+    poses = bm.read_poses(a.poses) if a.poses else bm.sample_start_poses(a.n, a.seed, env)
+    indices = list(range(len(poses)))
+    if a.shard:
+        indices = bm.shard_indices(len(poses), bm.parse_shard(a.shard))
+    t0 = time.monotonic()
+    results = run_attempts(indices, poses, a, out)
+    if results is None:
+        return 130  # as a shell reports a program ended by Ctrl-C
     s = bm.summarize(results)
     s.update(seed=a.seed, noise=a.noise, width=a.width, height=a.height, renderer=a.renderer,
              controller=a.controller or "", drive=a.drive,

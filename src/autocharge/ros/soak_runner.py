@@ -197,7 +197,7 @@ def run_cycle(robot, i, pose, a):
     return c
 
 
-def main(argv=None):
+def parse_args(argv):
     ap = argparse.ArgumentParser(prog="soak", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cycles", type=int, default=200, help="dock / undock cycles (default 200)")
@@ -222,7 +222,95 @@ def main(argv=None):
                          "rospy's idle XML-RPC connections time out after 60 s)" % WARMUP_WALL)
     ap.add_argument("--launch-arg", action="append", default=[],
                     help="extra roslaunch name:=value (repeatable)")
-    a = ap.parse_args(argv)
+    return ap.parse_args(argv)
+
+
+class Sampler:
+    """The nodes' resources, sampled by cycle: kept in ``samples`` and appended to
+    ``<out>/nodes.jsonl`` (started empty)."""
+
+    def __init__(self, master, caller, out, w0):
+        self.master, self.caller, self.w0 = master, caller, w0
+        self.path = os.path.join(out, "nodes.jsonl")
+        self.samples = []
+        open(self.path, "w").close()
+
+    def take(self, label):
+        s = sample(self.master, self.caller)
+        self.samples.append({"cycle": label, "wall": time.monotonic() - self.w0, "nodes": s})
+        with open(self.path, "a") as f:
+            f.write(json.dumps(self.samples[-1]) + "\n")
+        return s
+
+
+def wait_until_up(master, proc, deadline, out):
+    """True once the launch's master is up with /use_sim_time set; False (and why printed)
+    when the launch ended or ``deadline`` (monotonic [s]) passed first."""
+    while not (master.is_online() and master.hasParam("/use_sim_time")):
+        if time.monotonic() > deadline or proc.poll() is not None:
+            print("soak: the launch did not come up (see %s)" % os.path.join(out, "launch.log"))
+            return False
+        time.sleep(0.2)
+    return True
+
+
+def print_cycle(c, i, a):
+    print("soak: cycle %d/%d %s dock %s %.1f s sim %.1f s wall, undock %s %.1f s "
+          "sim%s" % (i, a.cycles, "ok" if soak.cycle_ok(c) else "FAILED",
+                     c["dock_result"], c["dock_sim_time"], c["dock_wall_time"],
+                     c["undock_result"], c["undock_sim_time"],
+                     "; " + "; ".join(c["errors"]) if c["errors"] else ""),
+          flush=True)
+
+
+def run_cycles(robot, poses, a, proc, sampler, out):
+    """Every cycle (until the launch ends), written to ``<out>/cycles.jsonl`` as it ends;
+    returns (cycles, baseline sample or None, its cycle)."""
+    cycles, baseline, baseline_cycle = [], None, 0
+    start_wall = time.monotonic()
+    with open(os.path.join(out, "cycles.jsonl"), "w") as f:
+        for i, pose in enumerate(poses, 1):
+            if proc.poll() is not None:
+                print("soak: the launch ended after %d cycles" % (i - 1), flush=True)
+                break
+            c = run_cycle(robot, i, pose, a)
+            cycles.append(c)
+            f.write(json.dumps(c) + "\n")
+            f.flush()
+            print_cycle(c, i, a)
+            if (baseline is None and i >= a.warmup
+                    and time.monotonic() - start_wall >= a.warmup_wall and i != a.cycles):
+                baseline, baseline_cycle = sampler.take(i), i
+            elif a.stats_every > 0 and i % a.stats_every == 0 and i != a.cycles:
+                sampler.take(i)
+    return cycles, baseline, baseline_cycle
+
+
+def finish(a, out, proc, log_dir, cycles, samples, wall):
+    """Stop the launch, scan its logs, write summary.json and print the report; returns the
+    exit status (0: every bar kept). ``samples``: (start, baseline or None, its cycle, end)."""
+    import rospy
+    start, baseline, baseline_cycle, end = samples
+    if baseline is None:  # a run too short for the warm-up: judged from the start
+        baseline, baseline_cycle = start, 0
+    logs = [log_dir, os.path.join(out, "launch.log")]
+    marks = soak.log_marks(logs)  # where the logs stood before the shutdown
+    rospy.signal_shutdown("soak ended")
+    stop(proc)
+    running, stopping = soak.split_by_marks(soak.scan_logs(logs), marks)
+    s = soak.summarize(cycles, start, end, running, wall, baseline, stopping)
+    s.update(seed=a.seed, warmup=a.warmup, warmup_wall=a.warmup_wall,
+             baseline_cycle=baseline_cycle, launch_args=a.launch_arg,
+             nodes={n: {"start": start.get(n), "baseline": baseline.get(n), "end": end.get(n)}
+                    for n in sorted(set(start) | set(end))})
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(s, f, indent=1)
+    report(s)
+    return 0 if s["ok"] else 1
+
+
+def main(argv=None):
+    a = parse_args(argv)
     out = os.path.abspath(a.out)
     os.makedirs(out, exist_ok=True)
     poses = bm.sample_start_poses(a.cycles, a.seed)
@@ -235,14 +323,9 @@ def main(argv=None):
     import rospy
     master = rosgraph.Master("/" + NODE)
     deadline = time.monotonic() + UP_TIMEOUT
-    cycles, samples = [], []
-    status = 2
     try:
-        while not (master.is_online() and master.hasParam("/use_sim_time")):
-            if time.monotonic() > deadline or proc.poll() is not None:
-                print("soak: the launch did not come up (see %s)" % os.path.join(out, "launch.log"))
-                return 2
-            time.sleep(0.2)
+        if not wait_until_up(master, proc, deadline, out):
+            return 2
         rospy.init_node(NODE, disable_signals=True)
         try:
             robot = Robot(deadline)
@@ -250,65 +333,19 @@ def main(argv=None):
         except Exception as e:
             print("soak: the launch did not come up: %s" % e)
             return 2
-        caller = rospy.get_name()
-
-        def take(label):
-            s = sample(master, caller)
-            samples.append({"cycle": label, "wall": time.monotonic() - w0, "nodes": s})
-            with open(os.path.join(out, "nodes.jsonl"), "a") as f:
-                f.write(json.dumps(samples[-1]) + "\n")
-            return s
-
-        open(os.path.join(out, "nodes.jsonl"), "w").close()
-        start = take(0)
-        start_wall = time.monotonic()
-        baseline = None
+        sampler = Sampler(master, rospy.get_name(), out, w0)
+        start = sampler.take(0)
         print("soak: %d nodes up after %.1f s; %d cycles from seed %d"
               % (len(start), time.monotonic() - w0, a.cycles, a.seed), flush=True)
-        with open(os.path.join(out, "cycles.jsonl"), "w") as f:
-            for i, pose in enumerate(poses, 1):
-                if proc.poll() is not None:
-                    print("soak: the launch ended after %d cycles" % (i - 1), flush=True)
-                    break
-                c = run_cycle(robot, i, pose, a)
-                cycles.append(c)
-                f.write(json.dumps(c) + "\n")
-                f.flush()
-                print("soak: cycle %d/%d %s dock %s %.1f s sim %.1f s wall, undock %s %.1f s "
-                      "sim%s" % (i, a.cycles, "ok" if soak.cycle_ok(c) else "FAILED",
-                                 c["dock_result"], c["dock_sim_time"], c["dock_wall_time"],
-                                 c["undock_result"], c["undock_sim_time"],
-                                 "; " + "; ".join(c["errors"]) if c["errors"] else ""),
-                      flush=True)
-                if (baseline is None and i >= a.warmup
-                        and time.monotonic() - start_wall >= a.warmup_wall and i != a.cycles):
-                    baseline, baseline_cycle = take(i), i
-                elif a.stats_every > 0 and i % a.stats_every == 0 and i != a.cycles:
-                    take(i)
-        end = take(len(cycles))
-        if baseline is None:  # a run too short for the warm-up: judged from the start
-            baseline, baseline_cycle = start, 0
-        wall = time.monotonic() - w0
-        logs = [log_dir, os.path.join(out, "launch.log")]
-        marks = soak.log_marks(logs)  # where the logs stood before the shutdown
-        rospy.signal_shutdown("soak ended")
-        stop(proc)
-        running, stopping = soak.split_by_marks(soak.scan_logs(logs), marks)
-        s = soak.summarize(cycles, start, end, running, wall, baseline, stopping)
-        s.update(seed=a.seed, warmup=a.warmup, warmup_wall=a.warmup_wall,
-                 baseline_cycle=baseline_cycle, launch_args=a.launch_arg,
-                 nodes={n: {"start": start.get(n), "baseline": baseline.get(n), "end": end.get(n)}
-                        for n in sorted(set(start) | set(end))})
-        with open(os.path.join(out, "summary.json"), "w") as f:
-            json.dump(s, f, indent=1)
-        report(s)
-        status = 0 if s["ok"] else 1
+        cycles, baseline, baseline_cycle = run_cycles(robot, poses, a, proc, sampler, out)
+        end = sampler.take(len(cycles))
+        return finish(a, out, proc, log_dir, cycles, (start, baseline, baseline_cycle, end),
+                      time.monotonic() - w0)
     finally:
         if not rospy.is_shutdown():
             rospy.signal_shutdown("soak ended")
         stop(proc)
         port.release()
-    return status
 
 
 def report(s):
