@@ -12,11 +12,17 @@ import time
 
 import pytest
 
+from autocharge.bench.launch import log_problems
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BENCHMARK = os.path.join(ROOT, "scripts", "benchmark")
 ATTEMPTS = 3
 STOP_START_WAIT = 300.0  # [s] wall clock for the stopped benchmark's first launch to come up
 STOP_WAIT = 60.0         # [s] wall clock for it to end after SIGTERM, its launches stopped
+# [s] wall clock a node may take to exit on SIGINT in this test: the benchmark records exits
+# slower than 2 s (what an idle machine gives: about 0.3 s), but beside a load average of 16
+# on 2 cores healthy nodes took 2.1-2.4 s; a node that hangs is escalated to SIGTERM after 15 s
+LOADED_SIGINT_EXIT = 10.0
 # what does not depend on the wall clock: equal to the last digit, whatever the load and the
 # parallelism (the lockstep's start frame has one stamp, each frame one answer, and no state
 # newer than a frame reaches the pipeline before its answer)
@@ -74,8 +80,10 @@ def test_each_attempt_has_its_result(runs):
         for key in DETERMINISTIC + ("wall_timeouts", "real_time_factor", "retries"):
             assert key in r, key
         assert r["frames"] > 0
-        # a run that ended as designed: text logs, no ERROR line, every node out within 2 s
-        assert r["log_problems"] == [], r["log_problems"]
+        # a run that ended as designed: text logs, no ERROR line, every node out on SIGINT
+        # (within 2 s when the machine is idle: slower exits are in log_problems)
+        folder = top / "single" / "log" / ("%03d" % i) / ("try%d" % r["retries"])
+        assert log_problems(str(folder), sigint_exit=LOADED_SIGINT_EXIT) == [], r["log_problems"]
         assert r["retries"] == 0, r["retry_causes"]
 
 
