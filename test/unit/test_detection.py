@@ -310,17 +310,20 @@ def test_other_dictionary():
 
 def test_node_parameters_map_onto_the_detector():
     from autocharge.ros.detector_node import DetectorParams
-    p = DetectorParams(marker_size=16, max_new_marker_error=0.1, max_track_error=0.25,
-                       output_frame="/camera_link")
-    assert p.detector.marker_size == pytest.approx(0.16)          # [cm] -> [m]
-    assert p.detector.max_border_error_rate == pytest.approx(0.1)
-    assert p.detector.max_track_error == pytest.approx(0.25)
+    p = DetectorParams(marker_size=16, max_new_marker_error=0.1, output_frame="/camera_link")
+    core = DetectorConfig(max_track_error=0.25, **p.core())
+    assert core.marker_size == pytest.approx(0.16)                # [cm] -> [m]
+    assert core.max_border_error_rate == pytest.approx(0.1)
+    assert core.max_track_error == pytest.approx(0.25)
     assert p.output_frame == "camera_link"                         # tf2 frames have no "/"
     for bad in ({"marker_size": 0}, {"max_frequency": 0.0}, {"publish_ambiguous": "yes"},
-                {"dictionary": "DICT_NONE"}, {"max_track_error": 2.0},
-                {"corner_refinement": "none"}, {"min_probability": 0.2}):
+                {"max_new_marker_error": 1.5}):
         with pytest.raises(ConfigError):
             DetectorParams(**bad)
+    for bad in ({"dictionary": "DICT_NONE"}, {"max_track_error": 2.0},
+                {"corner_refinement": "none"}, {"min_probability": 0.2}):
+        with pytest.raises(ConfigError):
+            DetectorConfig(**bad)
 
 
 def test_camera_info_checks():

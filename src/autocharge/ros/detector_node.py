@@ -37,7 +37,6 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Bool
 from visualization_msgs.msg import Marker
 
-from autocharge.perception import tag_image
 from autocharge.config import ConfigError, check
 from autocharge.perception.detector import DetectionInputError, DetectorConfig, TagDetector
 from autocharge.msg import AlvarMarker, AlvarMarkers
@@ -56,46 +55,34 @@ _TF_ERRORS = (tf2_ros.LookupException, tf2_ros.ConnectivityException,
 
 @dataclasses.dataclass
 class DetectorParams:
-    """The node's private parameters: ar_track_alvar's names and units, plus those of
-    autocharge.perception.detector (config/detector.yaml documents each)."""
+    """The node's own private parameters, in ar_track_alvar's names and units. The detector
+    core's (autocharge.perception.detector.DetectorConfig: dictionary, corner_refinement,
+    max_track_error, ...) are read from the same namespace into that dataclass, but for the two
+    that ar_track_alvar names its own way (``core()``). config/detector.yaml documents each."""
     marker_size: float = 15.0            # [cm] edge of the black square (ar_track_alvar unit)
     output_frame: str = ""               # frame of the published poses; "" = the image's frame
     max_frequency: float = 30.0          # [Hz] frames closer together (by stamp) are dropped
     max_new_marker_error: float = 0.35   # [-] -> DetectorConfig.max_border_error_rate
-    max_track_error: float = 0.2         # [-] -> DetectorConfig.max_track_error
-    dictionary: str = tag_image.DEFAULT_DICTIONARY  # cv2.aruco dictionary name
-    corner_refinement: str = "edge_lines"  # edge_lines or subpix
-    max_reprojection_error: float = 1.5  # [px] RMS corner reprojection error gate
-    corner_noise: float = 0.05           # [px] corner noise floor
-    max_flip_angle: float = 0.15         # [rad] IPPE solutions closer than this agree
-    min_probability: float = 0.999       # [-] orientation probability of a confident pose
-    track_sigma: float = 0.1             # [rad] spread of the tracked orientation prior
-    max_track_age: float = 0.5           # [s] older previous poses are not used
     odom_frame: str = ""                 # fixed frame the camera motion is taken from; "" none
     publish_ambiguous: bool = True       # publish poses of untrusted orientation, confidence 0
     tf_timeout: float = 0.1              # [s] wait for image frame -> output_frame in tf
 
     def __post_init__(self):
+        self.marker_size = check("marker_size", self.marker_size, 0.0, low_open=True)
         self.max_frequency = check("max_frequency", self.max_frequency, 0.0, low_open=True)
+        self.max_new_marker_error = check("max_new_marker_error", self.max_new_marker_error,
+                                          0.0, 1.0)
         self.tf_timeout = check("tf_timeout", self.tf_timeout, 0.0)
         if not isinstance(self.publish_ambiguous, bool):
             raise ConfigError("parameter publish_ambiguous=%r is not a bool"
                               % (self.publish_ambiguous,))
         self.output_frame = str(self.output_frame).lstrip("/")
         self.odom_frame = str(self.odom_frame).lstrip("/")
-        self.detector = DetectorConfig(
-            marker_size=check("marker_size", self.marker_size, 0.0, low_open=True) / 100.0,
-            dictionary=self.dictionary,
-            corner_refinement=self.corner_refinement,
-            max_reprojection_error=self.max_reprojection_error,
-            corner_noise=self.corner_noise,
-            max_flip_angle=self.max_flip_angle,
-            min_probability=self.min_probability,
-            track_sigma=self.track_sigma,
-            max_track_age=self.max_track_age,
-            max_track_error=self.max_track_error,
-            max_border_error_rate=check("max_new_marker_error", self.max_new_marker_error,
-                                        0.0, 1.0))
+
+    def core(self):
+        """The DetectorConfig fields these parameters give: {field: value} in its units."""
+        return {"marker_size": self.marker_size / 100.0,       # [cm] -> [m]
+                "max_border_error_rate": self.max_new_marker_error}
 
 
 def camera_from_info(info):
@@ -119,9 +106,10 @@ def rotate_covariance(covariance, rotation):
 
 class DetectorNode:
     def __init__(self):
-        self.cfg = params.load(DetectorParams)
-        self.detector = TagDetector(self.cfg.detector)
-        self.size = self.cfg.detector.marker_size  # [m]
+        self.cfg = params.load(DetectorParams, DetectorConfig)
+        core = params.load(DetectorConfig, DetectorParams, given=self.cfg.core())
+        self.detector = TagDetector(core)
+        self.size = core.marker_size  # [m]
         self.period = 1.0 / self.cfg.max_frequency  # [s]
         self.camera = None         # (K, D, width, height) of the latest camera_info
         self.last_stamp = None     # [s] stamp of the last processed frame

@@ -142,24 +142,8 @@ def resettable_status_timer(action_server):
 
 class DockingNode:
     def __init__(self):
-        own = (DockingNodeConfig, DockingConfig, ThesisTaskConfig, UndockingConfig)
-        sub = dict(subspaces=(SMOOTH, MEASUREMENT))
-        self.cfg = cfg = params.load(own[0], *own[1:], **sub)
-        docking, thesis_task, undocking = (params.load(c, *own, **sub) for c in own[1:])
-        # the tag is measured as distance_angle does, with its parameters (not its marker_id:
-        # the dock database names each dock's tag)
-        frames = params.load(MeasurementConfig, ExtractionConfig, namespace="~%s/" % MEASUREMENT)
-        extraction = params.load(ExtractionConfig, MeasurementConfig, namespace="~%s/" % MEASUREMENT)
-        robot = params.robot_model()  # camera mount and charging receiver: the URDF's
-        smooth = params.load(SmoothDockingConfig, namespace="~%s/" % SMOOTH,
-                             defaults={"camera_x": robot.camera_x})
-        docks_file = cfg.docks_file or os.path.join(rospkg.RosPack().get_path("autocharge"),
-                                                    "config", "docks.yaml")
-        self.charging = ChargingSignal(cfg.battery_timeout)
-        self.tasks = DockingTasks(load_docks(docks_file, robot), cfg.controller, smooth, docking,
-                                  thesis_task, undocking, extraction, self.charging)
-        rospy.loginfo("docking: controller %s, docks %s from %s", cfg.controller,
-                      ", ".join(sorted(self.tasks.docks)), docks_file)
+        frames = self._load()
+        cfg = self.cfg
         self.runner = DockingRunner(cfg.frame_timeout, self.on_ended, cfg.frame_overdue)
         self.reader = FrameReader(frames.camera_frame, frames.odom_frame, frames.base_frame,
                                   frames.tf_timeout)
@@ -204,6 +188,29 @@ class DockingNode:
         for server in self.servers:
             server.start()
             resettable_status_timer(server.action_server)
+
+    def _load(self):
+        """Parameters, the robot's geometry and the dock database into self.cfg, self.charging
+        and self.tasks; returns the tag measurement's frames (MeasurementConfig)."""
+        own = (DockingNodeConfig, DockingConfig, ThesisTaskConfig, UndockingConfig)
+        sub = dict(subspaces=(SMOOTH, MEASUREMENT))
+        self.cfg = cfg = params.load(own[0], *own[1:], **sub)
+        docking, thesis_task, undocking = (params.load(c, *own, **sub) for c in own[1:])
+        # the tag is measured as distance_angle does, with its parameters (not its marker_id:
+        # the dock database names each dock's tag)
+        frames = params.load(MeasurementConfig, ExtractionConfig, namespace="~%s/" % MEASUREMENT)
+        extraction = params.load(ExtractionConfig, MeasurementConfig, namespace="~%s/" % MEASUREMENT)
+        robot = params.robot_model()  # camera mount and charging receiver: the URDF's
+        smooth = params.load(SmoothDockingConfig, namespace="~%s/" % SMOOTH,
+                             defaults={"camera_x": robot.camera_x})
+        docks_file = cfg.docks_file or os.path.join(rospkg.RosPack().get_path("autocharge"),
+                                                    "config", "docks.yaml")
+        self.charging = ChargingSignal(cfg.battery_timeout)
+        self.tasks = DockingTasks(load_docks(docks_file, robot), cfg.controller, smooth, docking,
+                                  thesis_task, undocking, extraction, self.charging)
+        rospy.loginfo("docking: controller %s, docks %s from %s", cfg.controller,
+                      ", ".join(sorted(self.tasks.docks)), docks_file)
+        return frames
 
     def _server(self, name, action, execute):
         server = actionlib.SimpleActionServer(name, action, execute_cb=execute, auto_start=False)

@@ -12,7 +12,7 @@ WARN_PERIOD = 5.0  # [s] every node's throttle of a repeated warning about bad i
 OVERRIDE_TOLERANCE = 1e-4  # [m] a parameter further than this from its URDF default is warned of
 
 
-def load(cls, *others, node_name=None, namespace="~", subspaces=(), defaults=None):
+def load(cls, *others, node_name=None, namespace="~", subspaces=(), defaults=None, given=None):
     """Read every field of dataclass ``cls`` from ``<namespace><field>`` (falling back to the
     dataclass default), build and validate it, log it once at INFO and return it.
 
@@ -21,18 +21,21 @@ def load(cls, *others, node_name=None, namespace="~", subspaces=(), defaults=Non
     of once, with the nearest valid name. ``subspaces``: names of sub-namespaces the node reads
     on their own (e.g. "smooth"), not warned of here. ``defaults``: {field: value} taken from
     the robot's URDF (robot_model() below) where the parameter is not set; a parameter that is
-    set overrides it, with a warning when the two differ. A bad value is fatal with a message
-    naming the parameter: the node must not start with it.
+    set overrides it, with a warning when the two differ. ``given``: {field: value} the caller
+    sets (a parameter of another name or unit, read into another dataclass); those fields are
+    not read. A bad value is fatal with a message naming the parameter: the node must not start
+    with it.
     """
     name = node_name or rospy.get_name()
     values = {}
+    given = given or {}
     for f in dataclasses.fields(cls):
-        if rospy.has_param(namespace + f.name):
+        if f.name not in given and rospy.has_param(namespace + f.name):
             values[f.name] = rospy.get_param(namespace + f.name)
     warn_unknown((cls,) + others, namespace, name, subspaces)
     defaults = defaults or {}
     overridden = sorted(set(defaults) & set(values))
-    values = dict(defaults, **values)
+    values = dict(defaults, **values, **given)
     try:
         cfg = cls(**values)
     except (ConfigError, TypeError, ValueError) as e:
