@@ -2,7 +2,6 @@
 and the one-source check: no YAML key or code default repeats (or contradicts) the URDFs and
 the dock database."""
 import dataclasses
-import math
 import pathlib
 import re
 import tokenize

@@ -81,8 +81,8 @@ class BagData:
     """Everything read from one bag: ``series`` by name (keys of TOPICS) and ``notes``."""
 
     def __init__(self, series, notes):
-        self.series = series  # type: Dict[str, Series]
-        self.notes = notes    # type: List[str]
+        self.series: Dict[str, Series] = series
+        self.notes: List[str] = notes
 
     def get(self, name):
         s = self.series.get(name)

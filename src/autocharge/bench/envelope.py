@@ -15,7 +15,7 @@ mount the robot URDF's (autocharge.robot_model).
 import csv
 import math
 from dataclasses import dataclass, field
-from typing import List, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 

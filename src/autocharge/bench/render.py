@@ -3,7 +3,6 @@ render_benchmark``): the station 0.3-3 m in front of the camera, off its perpend
 turned, seeded. One core (OpenCV single-threaded, pybullet's TinyRenderer is single-threaded),
 the wall time of ``World.render()`` at 640x480 (noise and blur off)."""
 import argparse
-import math
 import time
 
 import cv2

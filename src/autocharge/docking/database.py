@@ -25,7 +25,6 @@ File format (a mapping of id -> fields; units in the comments of config/docks.ya
 """
 import dataclasses
 import math
-from typing import Dict
 
 import yaml
 

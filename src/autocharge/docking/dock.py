@@ -14,7 +14,7 @@ base_link's Pose2D in odom. Time ``t`` [s] is on the clock of the camera stamps.
 import bisect
 import dataclasses
 import math
-from typing import NamedTuple, Optional
+from typing import NamedTuple
 
 import numpy as np
 

@@ -104,9 +104,9 @@ class Task:
     def __init__(self, kind, dock, controller):
         self.kind, self.dock, self.controller = kind, dock, controller
         self.start_time = None   # [s] first cycle
-        self.last = None         # type: Optional[Command]
+        self.last: Optional[Command] = None
         self.measurement = None  # the last cycle's TagMeasurement (None: the tag was not in it)
-        self.outcome = None      # type: Optional[Outcome]
+        self.outcome: Optional[Outcome] = None
 
     def update(self, t, tags, odom_pose):
         """One cycle at the frame's stamp ``t`` [s]: the dock's measurement from the frame's
@@ -207,8 +207,8 @@ class DockingRunner:
         self.frame_overdue = (None if frame_overdue is None
                               else check("frame_overdue", frame_overdue, 0.0, low_open=True))
         self.ended = ended if ended is not None else (lambda task: None)
-        self.task = None              # type: Optional[Task]
-        self.cycled = None            # type: Optional[Task] the task of the last Command given
+        self.task: Optional[Task] = None
+        self.cycled: Optional[Task] = None  # the task of the last Command given
         self.last_cycle = None        # [s] time of the last cycle (None: none yet)
         self.cycle_stamp = None       # [s] stamp of the active task's last cycle (None: none)
         self.last_frame = None        # [s] stamp of the last frame

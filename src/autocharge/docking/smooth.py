@@ -63,15 +63,16 @@ is a zero-velocity command, and the final states hold until ``reset()``.
 """
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 from autocharge.config import ConfigError, check
 from autocharge.geometry import Pose2D, all_finite, compose, wrap_angle
 from autocharge.kinematics import arc_step
 from autocharge.docking.station_filter import PoseFilterConfig, StationPoseFilter
 from autocharge.docking.types import (CHARGING, DOCKED, FAILED, FINAL_STATES,
-                                      WAITING_FOR_CHARGE, Command, DockingTimeout,
-                                      FailedToCharge, FailedToControl, FailedToDetectDock)
+                                      WAITING_FOR_CHARGE, Command, DockingError,
+                                      DockingTimeout, FailedToCharge, FailedToControl,
+                                      FailedToDetectDock)
 from autocharge.robot_model import from_urdf
 
 SEARCHING, STAGING, APPROACH, RETRY = "searching", "staging", "approach", "retry"
@@ -304,7 +305,7 @@ class SmoothDockingController:
         self.filter.reset()
         self.state = SEARCHING
         self.retries = 0             # [-]
-        self.error = None            # type: Optional[DockingError]
+        self.error: Optional[DockingError] = None
         self.message = "started"
         self.start_time = None       # [s]
         self.state_time = None       # [s] when the current state began
@@ -314,7 +315,7 @@ class SmoothDockingController:
         self.last_yaw = None         # [rad] odom yaw at the last update
         self.unseen_since = None     # [s] tag expected in view but not seen since
         self.rejected = 0            # [-] measurements refused (non-finite, out of order)
-        self.prediction = None       # type: Optional[PredictedEnd]
+        self.prediction: Optional[PredictedEnd] = None
 
     def update(self, t, measurement, odom_pose, charging=None):
         """One control cycle. ``measurement``: a TagMeasurement that came in since the last

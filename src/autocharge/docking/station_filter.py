@@ -63,7 +63,7 @@ class StationPoseFilter:
         self.reset()
 
     def reset(self):
-        self.pose = None    # type: Optional[Pose2D]
+        self.pose: Optional[Pose2D] = None
         self.stamp = None   # [s] stamp of the last measurement blended in
         self.count = 0      # [-] measurements blended in since the last restart
 

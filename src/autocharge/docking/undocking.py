@@ -53,7 +53,7 @@ class Undocking:
         self.config = config or UndockingConfig()
         self.filter = StationPoseFilter(PoseFilterConfig(control.filter_coef, control.filter_timeout),
                                         control.camera_x)
-        self.station = station            # type: Optional[Pose2D]
+        self.station: Optional[Pose2D] = station
         self.state = UNDOCKING if station is not None else INITIAL_PERCEPTION
         self.message = "from the docking's station pose" if station is not None else "started"
         self.error = None

@@ -78,7 +78,7 @@ class DockEvaluator:
         self.tag_lost_since = None      # [s]
         self.charging_since = None      # [s]
         self.stopped_since = None       # [s] stopped for good and not charging
-        self.outcome = None             # type: Optional[Verdict]
+        self.outcome: Optional[Verdict] = None
 
     def errors(self, x, y, yaw):
         """(lateral [m], heading [rad], distance [m]) errors of a camera pose in the station frame."""
