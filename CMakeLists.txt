@@ -51,7 +51,7 @@ install(DIRECTORY firmware
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
   PATTERN "build" EXCLUDE)
 
-# catkin_make run_tests: every rostest, the pytest tiers (JUnit XML into the test results
+# catkin_make run_tests: every rostest, the pytest tiers (unit, toolchain, sim, integration; JUnit XML into the test results
 # directory, as rostest writes it) and roslaunch-check of every launch file; catkin_test_results
 # reports them.
 if(CATKIN_ENABLE_TESTING)
@@ -63,7 +63,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(_test ${_rostests})
     add_rostest(${_test})
   endforeach()
-  foreach(_tier unit sim integration)
+  foreach(_tier unit toolchain sim integration)
     set(_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-${_tier}.xml)
     catkin_run_tests_target(pytest ${_tier} pytest-${_tier}.xml
       COMMAND "${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --junit-xml=${_xml} test/${_tier}"

@@ -48,10 +48,10 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 # Everything below runs inside the workspace environment.
 ENV := source $(BUILD)/env.sh && export ROS_HOME="$(OUT)/ros" PYTHONDONTWRITEBYTECODE=1 &&
 
-.PHONY: env setup apt venv ws demo test test-unit test-sim test-rostest test-integration bench firmware upload rviz clean help
+.PHONY: env setup apt venv ws demo test test-unit test-toolchain test-sim test-rostest test-integration bench firmware upload rviz clean help
 help:
 	@echo "make demo   set up, then dock once in the headless simulation (results in out/demo/)"
-	@echo "make test   set up, then every test (unit, simulation, rostest, integration) by catkin_make run_tests"
+	@echo "make test   set up, then every test (unit, toolchain, simulation, rostest, integration) by catkin_make run_tests"
 	@echo "make setup  only the set-up: apt packages, venv, catkin workspace"
 	@echo "make -s env set up, then print the file to source for a shell with ROS and the venv"
 	@echo "make bench  set up, then the Monte-Carlo docking benchmark (N=200; results in out/bench/)"
@@ -119,6 +119,11 @@ upload: apt
 
 test-unit: setup
 	@$(ENV) python -m pytest -q test/unit
+
+# the tools the package is built and checked with: the firmware under avr-gcc and simavr, its
+# host fuzz build under g++ with the sanitizers, catkin_lint
+test-toolchain: setup
+	@$(ENV) python -m pytest -q test/toolchain
 
 test-sim: setup
 	@$(ENV) python -m pytest -q test/sim

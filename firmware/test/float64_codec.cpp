@@ -1,6 +1,6 @@
 // Host check of the firmware library's float64 <-> float32 codec (lib/ros_lib/ros/msg.h).
 // stdin, one per line: "e <float32 bits, hex>" to encode, "d <float64 bits, hex>" to decode.
-// stdout: the resulting bits in hex, one line each. Driven by test/unit/test_firmware_build.py.
+// stdout: the resulting bits in hex, one line each. Driven by test/toolchain/test_firmware_build.py.
 #include <cstdio>
 
 #include "ros/msg.h"

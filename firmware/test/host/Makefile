@@ -4,7 +4,7 @@
 #   make -C firmware/test/host                   build/fuzz_driver
 #   firmware/test/host/build/fuzz_driver SEED FRAMES
 #
-# test/unit/test_firmware_fuzz.py builds and runs it (SKETCH_INO=... builds another sketch,
+# test/toolchain/test_firmware_fuzz.py builds and runs it (SKETCH_INO=... builds another sketch,
 # the test uses it for a mutant). Any sanitizer report aborts the run.
 
 BUILD    ?= build
