@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Runs the smooth docking controller (autocharge.docking.smooth) in the kinematic closed loop
+"""Runs a docking controller (autocharge.docking.smooth, or the thesis's as the docking node runs
+it: autocharge.docking.thesis.ThesisDocking) in the kinematic closed loop
 (autocharge.bench.kinematic_loop) from seeded starts over the issue-8 envelope and prints success and
 error statistics; it asserts nothing (test/unit/test_smooth_docking.py does).
 
@@ -24,8 +25,9 @@ import numpy as np
 
 from autocharge.bench.envelope import wilson_interval
 from autocharge.docking.two_phase import DockingConfig
-from autocharge.bench.kinematic_loop import KinematicConfig, ThesisLoop, run_docking, sample_starts
+from autocharge.bench.kinematic_loop import KinematicConfig, run_docking, sample_starts
 from autocharge.docking.smooth import DOCKED, SmoothDockingConfig, SmoothDockingController
+from autocharge.docking.thesis import ThesisDocking
 
 
 def overrides(pairs, cls):
@@ -52,7 +54,8 @@ def main():
     ap.add_argument("--n", type=int, default=300, help="number of starts")
     ap.add_argument("--seed", type=int, default=1, help="seed of the starts (and of the noise)")
     ap.add_argument("--controller", choices=("smooth", "thesis"), default="smooth",
-                    help="smooth (autocharge.docking.smooth) or thesis (autocharge.docking.two_phase)")
+                    help="smooth (autocharge.docking.smooth) or thesis (autocharge.docking.two_phase "
+                         "behind the docking node's adapter, autocharge.docking.thesis)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="a parameter of the controller's config (SmoothDockingConfig or "
                          "DockingConfig)")
@@ -66,7 +69,7 @@ def main():
     cls = SmoothDockingConfig if a.controller == "smooth" else DockingConfig
     cfg = cls(**overrides(a.set, cls))
     sim = KinematicConfig(**overrides(a.sim, KinematicConfig))
-    controller = SmoothDockingController(cfg) if a.controller == "smooth" else ThesisLoop(cfg)
+    controller = SmoothDockingController(cfg) if a.controller == "smooth" else ThesisDocking(cfg)
     starts = sample_starts(a.n, a.seed, camera_x=sim.camera_x)
     wall = time.time()
     runs, ok = [], 0

@@ -8,8 +8,9 @@ import pytest
 
 from autocharge.docking import smooth as sd
 from autocharge.geometry import Pose2D, wrap_angle
-from autocharge.bench.kinematic_loop import (KinematicConfig, KinematicWorld, ThesisLoop, run_docking,
-                                      sample_starts, start_pose)
+from autocharge.bench.kinematic_loop import (KinematicConfig, KinematicWorld, run_docking,
+                                             sample_starts, start_pose)
+from autocharge.docking.thesis import ThesisDocking
 
 LATERAL_TOLERANCE = 0.005              # [m] camera off the perpendicular line at the end
 HEADING_TOLERANCE = math.radians(1.0)  # [rad]
@@ -45,7 +46,7 @@ def test_docks_from_representative_starts(distance, theta_deg, bearing_deg):
 def test_the_thesis_controller_fails_the_near_off_axis_start():
     # the baseline: same loop, same start, the two-phase controller ends far off the pad
     start = start_pose(0.7, 25 * DEG, 20 * DEG)
-    run = run_docking(ThesisLoop(), start, seed=7)
+    run = run_docking(ThesisDocking(), start, seed=7)
     assert abs(run.lateral_error) > 10 * LATERAL_TOLERANCE or run.state != sd.DOCKED
 
 

@@ -18,7 +18,6 @@ from typing import List, NamedTuple
 import numpy as np
 
 from autocharge.config import check
-from autocharge.docking.two_phase import DockingController
 from autocharge.docking.measurement import DistanceAngle
 from autocharge.geometry import Pose2D, compose, wrap_angle
 from autocharge.kinematics import arc_step, body_twist, wheel_speeds
@@ -135,37 +134,6 @@ class KinematicWorld:
                              wrap_angle(cam.yaw - math.pi + c.orientation_noise * noise[2]))
 
 
-class LoopCommand(NamedTuple):
-    state: str
-    linear: float    # [m/s]
-    angular: float   # [rad/s]
-    retries: int
-    error: None      # the thesis controller has no typed failures
-
-
-class ThesisLoop:
-    """The thesis controller (autocharge.docking.two_phase) behind run_docking's interface, with the
-    docking node's rule: a frame without the tag holds the last command until tag_timeout."""
-
-    def __init__(self, config=None):
-        self.controller = DockingController(config)
-        self.reset()
-
-    def reset(self):
-        self.controller.reset()
-        self.last = None
-
-    def update(self, t, measurement, odom_pose, charging=None):
-        if measurement is not None:
-            cmd = self.controller.update(*measurement.distance_angle, t)
-        else:
-            cmd = self.controller.check_timeout(t) or self.last
-        self.last = cmd
-        if cmd is None:
-            return LoopCommand("waiting", 0.0, 0.0, 0, None)
-        return LoopCommand(cmd.phase, cmd.linear, cmd.angular, 0, None)
-
-
 class Run(NamedTuple):
     state: str              # the controller's state at the end
     error_code: str         # its error's code, "" without
@@ -184,7 +152,9 @@ class Run(NamedTuple):
 
 def run_docking(controller, start, config=None, seed=0, time_limit=120.0, settle=1.0,
                 distance_min=0.25, charging_at=None):
-    """Dock ``controller`` (a SmoothDockingController or a ThesisLoop) from base_link pose
+    """Dock ``controller`` (a SmoothDockingController or the thesis's adapter
+    autocharge.docking.thesis.ThesisDocking: ``reset()``, ``update(t, measurement, odom_pose,
+    charging) -> Command``, one update per control period) from base_link pose
     ``start`` (station frame); return a Run with the true errors ``settle`` [s] after the
     controller reached a final state, or at ``time_limit`` [s]. ``charging_at``: None = no
     charging signal; else a function of the true camera errors (lateral [m], heading [rad],

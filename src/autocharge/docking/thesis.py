@@ -35,11 +35,18 @@ class ThesisTaskConfig:
 
 class ThesisDocking:
     """``update(t, measurement_or_None, odom_pose, charging=None) -> Command`` once per camera
-    frame; ``odom_pose`` is not used (the thesis works on the measurement alone)."""
+    frame; ``odom_pose`` is not used (the thesis works on the measurement alone). ``reset()``
+    starts a new docking, as the smooth controller's. ``docking_config`` None: DockingConfig's
+    defaults."""
 
-    def __init__(self, docking_config, config=None):
+    def __init__(self, docking_config=None, config=None):
         self.controller = DockingController(docking_config)
         self.config = config or ThesisTaskConfig()
+        self.reset()
+
+    def reset(self):
+        """A new docking: the thesis controller and the task's state from the start."""
+        self.controller.reset()
         self.state = WAITING
         self.message = "started"
         self.error = None
