@@ -10,7 +10,7 @@ which has no header); ``stamp`` the header stamp [s] (NaN without one), used whe
 between topics matters (detector against ground truth).
 """
 import math
-from typing import Dict, List  # noqa: F401 (type comments)
+from typing import Dict, List
 
 import numpy as np
 from rosbags.rosbag1 import Reader, ReaderError
@@ -54,8 +54,8 @@ class BagData:
     """Everything read from one bag: ``series`` by name (keys of TOPICS) and ``notes``."""
 
     def __init__(self, series, notes):
-        self.series = series  # type: Dict[str, Series]
-        self.notes = notes    # type: List[str]
+        self.series: Dict[str, Series] = series
+        self.notes: List[str] = notes
 
     def get(self, name):
         s = self.series.get(name)

@@ -90,7 +90,7 @@ class DockEvaluator:
         self.charging_since = None      # [s]
         self.stopped_since = None       # [s] stopped docked for good and not charging
         self.failed_since = None        # [s] stopped in the controller's failed state
-        self.outcome = None             # type: Optional[Verdict]
+        self.outcome: Optional[Verdict] = None
 
     def errors(self, x, y, yaw):
         """(lateral [m], heading [rad], distance [m]) errors of a camera pose in the station frame."""
