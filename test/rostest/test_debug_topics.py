@@ -21,10 +21,8 @@ import os
 import sys
 import threading
 import unittest
-import xmlrpc.client
 
 import actionlib
-import rosgraph
 import rospy
 import rostest
 import tf2_ros
@@ -37,6 +35,7 @@ from autocharge.geometry import wrap_angle, yaw_from_quaternion
 from autocharge.msg import AlvarMarkers, DockAction, DockGoal
 from autocharge.robot_model import package_robot
 from budget import STARTUP, sim_budget, wait_sim
+from nodes import node_pid
 
 CAMERA_X = package_robot().camera_x  # [m] camera_link ahead of base_link (the URDF's)
 POSE_TOPICS = ("dock_pose", "filtered_dock_pose", "staging_pose")
@@ -62,15 +61,6 @@ def cpu_seconds(pid):
     with open("/proc/%d/stat" % pid) as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def node_pid(name):
-    """The process id of ROS node ``name`` (its XML-RPC getPid)."""
-    uri = rosgraph.Master(rospy.get_name()).lookupNode(name)
-    code, msg, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
-    if code != 1:
-        raise RuntimeError("getPid of %s: %s" % (name, msg))
-    return pid
 
 
 def planar(pose):
@@ -122,6 +112,7 @@ class DebugTopicsTest(unittest.TestCase):
         self.dock = actionlib.SimpleActionClient("dock_robot", DockAction)
         self.assertTrue(self.dock.wait_for_server(rospy.Duration(STARTUP)), "no action server")
         self.pid = node_pid("/tag_detector")
+        self.assertIsNotNone(self.pid, "tag_detector does not answer")
         self.station = load_docks(rospy.get_param("~docks_file"))["station"]
         self.camera_rate = rospy.get_param("/pybullet_bridge/camera_rate")  # [Hz] sim time
         self.tf = tf2_ros.Buffer()

@@ -21,10 +21,8 @@ import sys
 import threading
 import time
 import unittest
-import xmlrpc.client
 
 import actionlib
-import rosgraph
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus, GoalStatusArray
@@ -39,6 +37,7 @@ from autocharge.msg import AlvarMarkers, DockAction, DockGoal, DockResult
 from autocharge.robot_model import package_robot
 
 from budget import STARTUP, sim_budget, wait_sim
+from nodes import node_pid
 from fault_injection import BAD_ENCODING, BAD_SIZE, CameraRelay, ClockRelay
 
 SERVER_WAIT = STARTUP    # [s] wall clock for the action server and ground truth to come up
@@ -170,16 +169,6 @@ class Recorder:
 
 def sleep_sim(seconds):
     wait_sim(lambda: False, seconds)
-
-
-def node_pid(name):
-    """PID of a node by its XML-RPC API, None when it does not answer (killed)."""
-    try:
-        uri = rosgraph.Master("/test_faults").lookupNode(name)
-        code, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/test_faults")
-        return pid if code == 1 else None
-    except (OSError, rosgraph.MasterError, xmlrpc.client.Error):
-        return None
 
 
 class FaultTest(unittest.TestCase):

@@ -27,9 +27,7 @@ import tempfile
 import threading
 import time
 import unittest
-import xmlrpc.client
 
-import rosgraph
 import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray
@@ -40,6 +38,7 @@ from rosgraph_msgs.msg import Log
 from autocharge.robot_model import package_robot
 
 from autocharge.testing import chain_harness as harness
+from nodes import node_pid
 
 BENCH_OPTIONS = ["--supply", "7.4", "--right-gain", "0.9"]
 STEP_SPEED = 0.05         # [m/s] cmd_vel step; reachable: 1.54 of 16.3 rad/s at 7.4 V
@@ -70,15 +69,6 @@ GARBAGE_RECOVERY_LIMIT = 1.0  # [s] host: burst -> next wheel_encoder (a fake he
 REVERSE_LIMIT = 1.5       # [s] sim: a new cmd_vel after the burst -> the wheels turn back
 MAX_TICKS = 10            # [ticks] per 0.1 s at 0.05 m/s: about 1 (2.5 with ripple)
 WAIT = 20.0               # [s] host: longest wait for the chain to come up
-
-
-def node_pid(name):
-    """PID of the running node ``name`` (asked through its XML-RPC API)."""
-    uri = rosgraph.Master(rospy.get_name()).lookupNode(name)
-    code, msg, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
-    if code != 1:
-        raise RuntimeError("getPid(%s): %s" % (name, msg))
-    return pid
 
 
 def mean(values):
@@ -237,7 +227,9 @@ class ControllerDiesTest(ChainTest):
         t = self.drive(STEP_SPEED)
         self.wait_sim(t + SETTLE)
         self.assertTrue(driving(self.bench.state()), self.bench.state())
-        os.kill(node_pid("/motor_controller"), signal.SIGKILL)  # no shutdown hook, no zero
+        pid = node_pid("/motor_controller")
+        self.assertIsNotNone(pid, "motor_controller does not answer")
+        os.kill(pid, signal.SIGKILL)  # no shutdown hook, no zero
         t_kill = time.monotonic()
         s_kill = self.bench.sim_time(t_kill)
         log = self.rosout.wait(lambda m: "no motor_pwm for 500 ms" in m.msg, t_kill, WAIT)
