@@ -2,7 +2,7 @@
 """Runs a docking controller (autocharge.docking.smooth, or the thesis's as the docking node runs
 it: autocharge.docking.thesis.ThesisDocking) in the kinematic closed loop
 (autocharge.bench.kinematic_loop) from seeded starts over the issue-8 envelope and prints success and
-error statistics; it asserts nothing (test/unit/test_smooth_docking.py does).
+error statistics; it asserts nothing (test/unit/test_smooth.py does).
 
 Envelope: camera 0.6-3.5 m from the tag, up to 25 deg off its perpendicular line, the tag
 inside the image with a 10 deg margin (bearing up to 20 deg). Success: the controller ends

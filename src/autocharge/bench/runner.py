@@ -54,7 +54,7 @@ STOPPING = threading.Event()  # the run is being stopped: attempts still running
 
 def run_attempt(i, pose, a, out, teardown):
     """One docking in its own roslaunch (own master port); returns the result dict. The launch,
-    still stopping its nodes, is appended to ``teardown`` (simrun) for the caller to wait for."""
+    still stopping its nodes, is appended to ``teardown`` (autocharge.bench.launch) for the caller to wait for."""
     result_file = os.path.join(out, "attempt_%03d.json" % i)
     if os.path.exists(result_file):
         os.remove(result_file)

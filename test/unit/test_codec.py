@@ -1,4 +1,4 @@
-"""image_codec: image_transport's compressed format, both directions (no roscore)."""
+"""autocharge.perception.codec: image_transport's compressed format, both directions (no roscore)."""
 import cv2
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""simrun's reading of a run's logs (no roscore): the cause of a broken launch, and what a run
+"""autocharge.bench.launch's reading of a run's logs (no roscore): the cause of a broken launch, and what a run
 that ended as designed must not leave behind."""
 from autocharge.bench.launch import find_cause, log_problems
 
