@@ -25,7 +25,9 @@ from autocharge.bench.launch import launch_docking
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RVIZ_CONFIG = os.path.join(ROOT, "rviz", "docking.rviz")
 START = (-1.2, 0.25, -0.15)   # (x [m], y [m], yaw [rad]) in world: near, moving visibly
-TIME_LIMIT = 5.0              # [s] sim time of the recorded run
+TIME_LIMIT = 8.0              # [s] sim time of the recorded run: its path reaches 0.15 m (ROBOT_CLEAR)
+#                               beyond the robot model by far (at 5 s: 6 cm, 10 px, and a loaded
+#                               rviz drew fewer than the 20 px asserted)
 SCREEN = (1280, 900)          # [px] the virtual display (docking.rviz's window is 1200 x 800)
 BACKGROUND = (48, 48, 48)     # docking.rviz's background colour
 CHASSIS = (38, 76, 178)       # robot.urdf's chassis_blue (0.15 0.3 0.7), unlit from above
@@ -47,6 +49,10 @@ KDL_WARNING = "has an inertia specified in the URDF"  # robot_state_publisher on
 LISTENERS = (("/tf", "/rviz"), ("/tf_static", "/rviz"), ("/robot_path", "/rviz"),
              ("/camera/image_raw", "/rviz"), ("/camera/image_raw/compressed", "/image_decompressor"))
 WAIT = 90.0                   # [s] wall clock for rviz to come up, and for the bag to end
+SETTLE = 1.5                  # [s] wall clock between two screenshots of a settled 3D view
+SETTLED = 2                   # [-] equal pairs in a row that make a view settled (rviz on
+#                               software GL lags the bag on a loaded machine: after a fixed 2 s
+#                               it had drawn 12 px of the path beside stress-ng)
 
 
 def wait_for(what, test, timeout=WAIT, period=0.2):
@@ -110,10 +116,9 @@ def replay(bag, tmp_path_factory):
         # the player is the only node that ends by itself ("process has finished cleanly")
         wait_for("the bag to end", lambda: "has finished cleanly" in open(out).read()
                  or launch.poll() is not None)
-        time.sleep(2.0)  # rviz draws the last state
+        shot = settled_screenshot(disp)  # rviz has drawn the last state
         assert launch.poll() is None, \
             "the launch ended (rviz must stay open after the bag): " + open(out).read()[-3000:]
-        shot = screenshot(disp)
     finally:
         os.killpg(launch.pid, signal.SIGINT)
         try:
@@ -126,6 +131,21 @@ def replay(bag, tmp_path_factory):
         xvfb.wait()
     cv2.imwrite(str(top / "screenshot.png"), cv2.cvtColor(shot, cv2.COLOR_RGB2BGR))
     return shot, open(out).read()
+
+
+def settled_screenshot(disp, timeout=WAIT):
+    """The screen once rviz's 3D view has stopped changing: SETTLED pairs of screenshots in a
+    row, SETTLE apart, whose 3D views are equal (at most ``timeout`` [s] of wall clock)."""
+    shot, equal = screenshot(disp), 0
+    end = time.monotonic() + timeout
+    while equal < SETTLED and time.monotonic() < end:
+        time.sleep(SETTLE)
+        again = screenshot(disp)
+        v = View(again)
+        area = (slice(v.top, v.bottom + 1), slice(v.left, v.right + 1))
+        equal = equal + 1 if np.array_equal(shot[area], again[area]) else 0
+        shot = again
+    return shot
 
 
 def screenshot(disp):
