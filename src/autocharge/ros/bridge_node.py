@@ -58,7 +58,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 from autocharge import geometry
 from autocharge.sim import charger
 from autocharge.config import ConfigError
-from autocharge.ros import params
+from autocharge.ros import params, signals
 from autocharge.ros.bridge_start import LockstepStart
 from autocharge.ros.bridge_state import StateTopics
 from autocharge.ros.conversions import numpy_to_image, sec_to_stamp
@@ -76,6 +76,7 @@ GEOMETRY_MISMATCH = 0.001  # [m] wheel parameters further than this from the URD
 CLOCK_LEAD = 0.005         # [s] wall clock the /clock goes out before the firmware's bytes
 PREROLL_REPLY_TIMEOUT = 0.2  # [s] wall clock: wait for the host while the chain comes up
 MOVE_TIMEOUT = 10.0        # [s] wall clock a ~reset / ~teleport call waits for the main loop
+SHUTDOWN_JOIN = 10.0       # [s] wall clock the loop's end waits for rospy's shutdown thread
 LATENCY_WINDOW = 2000      # [frames] pipeline latencies and stage times kept for the summary
 #                            (the last ones; more than a docking's 120 s time limit at 10 Hz)
 
@@ -245,6 +246,7 @@ class BridgeNode:
             if not (self._stopping or rospy.is_shutdown()):
                 raise  # a publisher (or the firmware's harness) closed by the shutdown is not an error
         finally:
+            signals.wait_for_shutdown(SHUTDOWN_JOIN)  # rospy closes its topics first
             world.stop()
             world.close()
             if self.firmware is not None:

@@ -8,7 +8,8 @@ main thread was interrupted while holding it (``get_num_connections()``, as the 
 each step), the handler waits for a lock its own thread holds: the node never exits, and
 roslaunch escalates to SIGTERM and SIGKILL after 15 s (3 attempts in 200 beside a load average
 of 15). Here the handler only starts the shutdown thread and returns; the main loop sees
-``rospy.is_shutdown()`` at its next step and ends.
+``rospy.is_shutdown()`` at its next step and ends, and waits for the shutdown to finish
+(``wait_for_shutdown``) before it logs its last lines.
 """
 import faulthandler
 import signal
@@ -17,9 +18,22 @@ import threading
 import rospy
 
 
+_threads = []  # the shutdown threads started
+
+
 def _shutdown_in_thread(sig, _frame):
-    threading.Thread(target=rospy.signal_shutdown, args=("signal-%d" % sig,), name="shutdown",
-                     daemon=True).start()
+    t = threading.Thread(target=rospy.signal_shutdown, args=("signal-%d" % sig,),
+                         name="shutdown", daemon=True)
+    _threads.append(t)
+    t.start()
+
+
+def wait_for_shutdown(timeout):
+    """Wait at most ``timeout`` [s] of wall clock for the shutdown threads to finish: the main
+    loop, told to stop by a shutdown hook, must not log while rospy closes the topics (its log
+    line would reach a closed /rosout before rospy says it is shut down: an ERROR line)."""
+    for t in list(_threads):
+        t.join(timeout)
 
 
 def init_node(name):
