@@ -20,6 +20,7 @@ import math
 import os
 import sys
 import threading
+import time
 import unittest
 
 import actionlib
@@ -111,7 +112,11 @@ class DebugTopicsTest(unittest.TestCase):
         self.rec = Recorder()
         self.dock = actionlib.SimpleActionClient("dock_robot", DockAction)
         self.assertTrue(self.dock.wait_for_server(rospy.Duration(STARTUP)), "no action server")
+        deadline = time.monotonic() + STARTUP  # the detector may still be starting
         self.pid = node_pid("/tag_detector")
+        while self.pid is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+            self.pid = node_pid("/tag_detector")
         self.assertIsNotNone(self.pid, "tag_detector does not answer")
         self.station = load_docks(rospy.get_param("~docks_file"))["station"]
         self.camera_rate = rospy.get_param("/pybullet_bridge/camera_rate")  # [Hz] sim time
