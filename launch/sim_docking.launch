@@ -110,6 +110,7 @@
          0.25 m when camera_info's fx, fy are under 1 % off the lens's (calibrated profile):
          the yaw from the edges' length ratio does not depend on fx, fy -->
     <param name="tag_detector/yaw_from_edges" value="true"/>
+    <param name="tag_detector/max_reprojection_ratio" value="0.03"/>
   </group>
 
   <node pkg="autocharge" type="dock_monitor" name="dock_monitor" output="screen"

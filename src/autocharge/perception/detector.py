@@ -61,6 +61,8 @@ class DetectorConfig:
     corner_refinement: str = "edge_lines"  # edge_lines (line fits to the border) or subpix
     #                                       (cv2.aruco's CORNER_REFINE_SUBPIX)
     max_reprojection_error: float = 1.5   # [px] RMS corner reprojection error above which no pose
+    max_reprojection_ratio: float = 0.0   # [-] ... or above this share of the tag's edge in the
+    #                                       image, if larger; 0 = the px gate alone
     corner_noise: float = 0.05            # [px] corner noise floor (model error: print, lens)
     #                                       added to the edge fits' own scatter
     max_flip_angle: float = 0.15          # [rad] rotation between the two IPPE solutions up to
@@ -88,6 +90,8 @@ class DetectorConfig:
                               % (self.corner_refinement, ", ".join(CORNER_REFINEMENTS)))
         self.max_reprojection_error = check("max_reprojection_error",
                                             self.max_reprojection_error, 0.0, low_open=True)
+        self.max_reprojection_ratio = check("max_reprojection_ratio", self.max_reprojection_ratio,
+                                            0.0, 1.0)
         self.corner_noise = check("corner_noise", self.corner_noise, 0.0, low_open=True)
         self.max_flip_angle = check("max_flip_angle", self.max_flip_angle, 0.0, math.pi)
         self.min_probability = check("min_probability", self.min_probability, 0.5, 1.0)
@@ -419,12 +423,15 @@ class TagDetector:
                 det.probability = 1.0 - p_other
             offset = np.concatenate([t2 - t, _rotation_vector(rot2 @ rot.T)])
             det.covariance = det.covariance + p_other * np.outer(offset, offset)
-        fit = max(0.0, 1.0 - det.reprojection_error / cfg.max_reprojection_error)
+        gate = cfg.max_reprojection_error  # [px]
+        if cfg.max_reprojection_ratio > 0.0 and t[2] > 0.0:  # the edge [px] at the tag's depth
+            edge = k[0, 0] * float(np.linalg.norm(self._object[1] - self._object[0])) / t[2]
+            gate = max(gate, cfg.max_reprojection_ratio * edge)
+        fit = max(0.0, 1.0 - det.reprojection_error / gate)
         if float(rot[:, 2] @ t) >= 0.0:
             det.reason = "pose facing away from the camera"
-        elif det.reprojection_error > cfg.max_reprojection_error:
-            det.reason = "reprojection error %.2f px > %.2f px" % (det.reprojection_error,
-                                                                  cfg.max_reprojection_error)
+        elif det.reprojection_error > gate:
+            det.reason = "reprojection error %.2f px > %.2f px" % (det.reprojection_error, gate)
         elif det.probability < cfg.min_probability:
             det.ambiguous = True
             det.reason = ("ambiguous: orientation probability %.3f < %.3f, IPPE solutions "
