@@ -25,6 +25,12 @@ dictionary: DICT_APRILTAG_36h11
 corner_refinement: edge_lines
 # [px] RMS corner reprojection error above which no pose is published. Default 1.5.
 max_reprojection_error: 1.5
+# [-] ... or, if larger, this share of the tag's edge length in the image (3 % of a 330 px edge
+# at 0.25 m = 10 px): a lens whose fx/fy is 1 % off camera_info's fits no pose within 1.5 px
+# near the dock (5 px at 0.25 m) but does within a share of the edge. The price: a corner
+# broken by about 15 % of a far tag's edge passes as an ambiguous pose. 0 = the px gate alone.
+# sim_docking.launch sets 0.03 wherever camera_info is not the lens. Default 0.0.
+max_reprojection_ratio: 0.0
 # [px] corner noise floor (print, lens model) added to the edge fits' own scatter when the two
 # pose solutions are weighed and in the covariance. Default 0.05.
 corner_noise: 0.05

@@ -399,3 +399,42 @@ def test_edge_yaw_noise_is_bounded():
     yaws = [yaw_pair(0.0, K, distance=1.0, noise=NOISE_PX, seed=s)[1] for s in range(200)]
     assert np.std(yaws) < EDGE_YAW_NOISE_MAX
     assert abs(np.mean(yaws)) < EDGE_YAW_NOISE_MAX / 3.0
+
+
+# --- the reprojection gate relative to the tag's image (DetectorConfig.max_reprojection_ratio) --
+ASPECT_ERROR = 0.017              # [-] the lens's fx this much off camera_info's, fy exact
+RATIO_GATE = 0.03                 # [-] sim_docking.launch's max_reprojection_ratio
+NEAR_DOCK = 0.25                  # [m] the tag's distance near the end of a docking
+NEAR_DOCK_POSITION_TOL = 0.005    # [m] the position under that aspect error (measured 4 mm)
+
+
+def aspect_corners(distance, yaw_deg):
+    k_lens = K.copy()
+    k_lens[0, 0] *= 1.0 + ASPECT_ERROR
+    return project(tag_pose(distance, math.radians(yaw_deg)), tag_image.tag_corners(SIZE), k_lens)
+
+
+def test_ratio_gate_keeps_a_near_tag_seen_through_an_aspect_error():
+    # 1.7 % aspect error at 0.25 m: the corners fit no square within 1.5 px (6.5 px measured);
+    # the ratio gate (3 % of the 330 px edge = 10 px) keeps the pose
+    corners = aspect_corners(NEAR_DOCK, 10.0)
+    px_only = TagDetector(DetectorConfig(yaw_from_edges=True)).pose_from_corners(3, corners, K)
+    assert not px_only.ok and "reprojection" in px_only.reason
+    ratio = TagDetector(DetectorConfig(yaw_from_edges=True, max_reprojection_ratio=RATIO_GATE)
+                        ).pose_from_corners(3, corners, K)
+    assert ratio.ok, ratio.reason
+    truth = tag_pose(NEAR_DOCK, math.radians(10.0))
+    assert np.linalg.norm(ratio.T_best[:3, 3] - truth[:3, 3]) < NEAR_DOCK_POSITION_TOL
+
+
+def test_ratio_gate_still_rejects_a_broken_corner_far_away():
+    # at 1 m the edge is 83 px and the gate max(1.5, 0.03 * edge) about 3 px: a corner pulled
+    # 30 px out (RMS 6 px) stays rejected. The price of the ratio: a corner pulled 15 px
+    # (RMS 2.8 px) passes it, as an ambiguous pose, which the px gate alone rejects
+    corners = project(tag_pose(1.0, 0.2), tag_image.tag_corners(SIZE))
+    corners[2] += (30.0, 20.0)
+    det = TagDetector(DetectorConfig(max_reprojection_ratio=RATIO_GATE)).pose_from_corners(
+        0, corners, K)
+    assert not det.ok and "reprojection" in det.reason
+    gate = float(det.reason.split("> ")[1].split(" px")[0])
+    assert 2.5 < gate < 3.5
