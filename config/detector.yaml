@@ -34,12 +34,13 @@ max_reprojection_ratio: 0.0
 # [px] corner noise floor (print, lens model) added to the edge fits' own scatter when the two
 # pose solutions are weighed and in the covariance. Default 0.05.
 corner_noise: 0.05
-# true: the tag's rotation about its own vertical axis (its yaw to the camera) is taken from the
-# ratio of its left and right edges' image lengths (the ratio of their depths), not from IPPE,
-# which an fx/fy error of under 1 % turns by up to several degrees near the tag; the tilt of the
-# vertical axis and the position stay IPPE's, the ambiguity too. sim_docking.launch sets it
-# wherever camera_info is not the lens (every reality profile but ideal). Default false.
-yaw_from_edges: false
+# true: the tag's tilt to the camera (yaw about its vertical axis, pitch about its horizontal
+# one) is taken from the ratios of its opposite edges' image lengths (the ratios of their
+# depths), not from IPPE, which reads an fx/fy error of under 1 % as a mirror pair of tilts of
+# several degrees near the tag (an ambiguous pose); roll and position stay IPPE's.
+# sim_docking.launch sets it wherever camera_info is not the lens (every reality profile but
+# ideal). Default false.
+tilt_from_edges: false
 # [rad] the two IPPE pose solutions closer than this count as one pose. Default 0.15.
 max_flip_angle: 0.15
 # [-] posterior probability of the orientation (against the mirror pose) from which a pose is

@@ -109,7 +109,7 @@
     <!-- "fused" corrects with the tag's normal, whose yaw IPPE turns by up to 2.6 deg at
          0.25 m when camera_info's fx, fy are under 1 % off the lens's (calibrated profile):
          the yaw from the edges' length ratio does not depend on fx, fy -->
-    <param name="tag_detector/yaw_from_edges" value="true"/>
+    <param name="tag_detector/tilt_from_edges" value="true"/>
     <!-- ... and a 1 % aspect error fits no pose within 1.5 px near the dock: the gate grows
          with the tag's image (3 % of its edge), else the robot is blind for the last 15 cm -->
     <param name="tag_detector/max_reprojection_ratio" value="0.03"/>

@@ -341,7 +341,7 @@ def test_camera_info_checks():
                                     D=[0.1, 0, 0, 0], K=K.ravel().tolist()))
 
 
-# --- yaw from the edges' lengths (DetectorConfig.yaw_from_edges) ------------------------------
+# --- yaw from the edges' lengths (DetectorConfig.tilt_from_edges) ------------------------------
 FX_ERROR = 0.007                    # [-] the lens's fx is this much off camera_info's
 DOCK_DISTANCE = 0.25                # [m]
 IPPE_BIAS_MIN = math.radians(1.0)   # [rad] IPPE's yaw is off by more than this (the finding)
@@ -361,7 +361,7 @@ def yaw_pair(true_yaw, k_lens, distance=DOCK_DISTANCE, noise=0.0, seed=0):
     corners = corners + np.random.default_rng(seed).normal(0.0, noise, corners.shape)
     out = []
     for on in (False, True):
-        det = TagDetector(DetectorConfig(yaw_from_edges=on)).pose_from_corners(3, corners, K)
+        det = TagDetector(DetectorConfig(tilt_from_edges=on)).pose_from_corners(3, corners, K)
         out.append(yaw_of(det.T_best))
     return out
 
@@ -391,7 +391,7 @@ def test_edge_yaw_keeps_the_tilt_of_the_vertical_axis():
     tilt = cv2.Rodrigues(np.array([math.radians(8.0), 0.0, math.radians(3.0)]))[0]
     t[:3, :3] = tilt @ t[:3, :3]                # pitched and rolled in the optical frame
     corners = project(t, tag_image.tag_corners(SIZE))
-    det = TagDetector(DetectorConfig(yaw_from_edges=True)).pose_from_corners(3, corners, K)
+    det = TagDetector(DetectorConfig(tilt_from_edges=True)).pose_from_corners(3, corners, K)
     assert rotation_angle(det.T_best[:3, :3], t[:3, :3]) < EXACT_K_TOL
 
 
@@ -418,9 +418,9 @@ def test_ratio_gate_keeps_a_near_tag_seen_through_an_aspect_error():
     # 1.7 % aspect error at 0.25 m: the corners fit no square within 1.5 px (6.5 px measured);
     # the ratio gate (3 % of the 330 px edge = 10 px) keeps the pose
     corners = aspect_corners(NEAR_DOCK, 10.0)
-    px_only = TagDetector(DetectorConfig(yaw_from_edges=True)).pose_from_corners(3, corners, K)
+    px_only = TagDetector(DetectorConfig(tilt_from_edges=True)).pose_from_corners(3, corners, K)
     assert not px_only.ok and "reprojection" in px_only.reason
-    ratio = TagDetector(DetectorConfig(yaw_from_edges=True, max_reprojection_ratio=RATIO_GATE)
+    ratio = TagDetector(DetectorConfig(tilt_from_edges=True, max_reprojection_ratio=RATIO_GATE)
                         ).pose_from_corners(3, corners, K)
     assert ratio.ok, ratio.reason
     truth = tag_pose(NEAR_DOCK, math.radians(10.0))
@@ -438,3 +438,24 @@ def test_ratio_gate_still_rejects_a_broken_corner_far_away():
     assert not det.ok and "reprojection" in det.reason
     gate = float(det.reason.split("> ")[1].split(" px")[0])
     assert 2.5 < gate < 3.5
+
+
+# --- the edges' tilt makes an aspect error's mirror pair one pose -----------------------------
+def test_edge_tilt_makes_a_head_on_aspect_error_confident():
+    # head-on at 0.25 m through a lens 1.7 % wider than K: IPPE's two solutions are tilted
+    # about 10 deg either way (21 deg apart), equally likely; the edges say 0 for both
+    corners = aspect_corners(NEAR_DOCK, 0.0)
+    ippe = TagDetector(DetectorConfig(max_reprojection_ratio=RATIO_GATE)).pose_from_corners(
+        3, corners, K)
+    assert ippe.ambiguous and ippe.flip_angle > math.radians(15.0)
+    edges = TagDetector(DetectorConfig(max_reprojection_ratio=RATIO_GATE, tilt_from_edges=True)
+                        ).pose_from_corners(3, corners, K)
+    assert edges.ok, edges.reason
+    assert rotation_angle(edges.T_best[:3, :3], tag_pose(NEAR_DOCK, 0.0)[:3, :3]) < EXACT_K_TOL
+
+
+def test_edge_tilt_leaves_a_true_mirror_pair_ambiguous():
+    # the affine rectangle: the edges (no perspective: 0) contradict both +-30 deg solutions by
+    # more than edge_rotation's max_turn, so nothing is turned and the pair stays ambiguous
+    det = TagDetector(DetectorConfig(tilt_from_edges=True)).detect(mirror_image(), K)[0]
+    assert det.ambiguous and not det.ok

@@ -364,6 +364,10 @@ def test_a_failure_is_an_outcome_with_its_code():
     runner.frame(0.0, frame(2.0, 0.0), ORIGIN)
     cmd = runner.frame(1.1, frame(2.0, 0.0), ORIGIN)
     assert cmd.linear == 0.0 and not task.outcome.success and task.outcome.code == "timeout"
+    # the stops after it still name the failure (docking_state's error_code, which the
+    # monitor's result reports)
+    after = runner.frame(1.2, frame(2.0, 0.0), ORIGIN)
+    assert after.error is not None and after.error.code == "timeout" and after.linear == 0.0
 
 
 def test_cancel_and_a_new_goal_stop_at_once():
@@ -393,7 +397,9 @@ def test_watchdog_ends_the_goal_only_when_frames_stop():
     cmd = runner.watchdog(3.0)                                    # 2 s without a frame
     assert (cmd.state, cmd.linear, cmd.angular) == (sd.FAILED, 0.0, 0.0)
     assert task.outcome.code == "failed_to_detect_dock" and ended == [task]
+    assert cmd.error.code == "failed_to_detect_dock"
     assert runner.watchdog(10.0) is None  # nothing runs any more
+    assert runner.frame(11.0, frame(2.0, 0.0), ORIGIN).error.code == "failed_to_detect_dock"
 
 
 def test_overdue_frames_stop_once_and_the_next_frame_resumes():

@@ -98,10 +98,11 @@ def failure(error, retries=0):
     return Outcome(False, error.code, retries, "%s: %s" % (error.code, error))
 
 
-def stop(state, message=""):
-    """A zero-velocity Command in ``state`` without estimates."""
+def stop(state, message="", error=None):
+    """A zero-velocity Command in ``state`` without estimates (``error``: the DockingError of a
+    FAILED state)."""
     nan = math.nan
-    return Command(state, 0.0, 0.0, 0, nan, nan, nan, None, message)
+    return Command(state, 0.0, 0.0, 0, nan, nan, nan, error, message)
 
 
 class Task:
@@ -261,6 +262,7 @@ class DockingRunner:
         self.regular = False          # the last frame came within frame_overdue of the one before
         self.halted = False           # stopped between frames (halt()) since the last frame
         self.resting = IDLE           # state of the stops without a task
+        self.resting_error = None     # ... and its DockingError (the last task's, when FAILED)
         self.skipped = 0              # [-] frames answered with a stop for want of an odom pose
         self.repeats = 0              # [-] frames that came again (not answered twice)
 
@@ -274,7 +276,7 @@ class DockingRunner:
 
     def idle(self):
         """The stop answering a frame without a task."""
-        return stop(self.resting, "no goal")
+        return stop(self.resting, "no goal", self.resting_error)
 
     def cancel(self, why="cancelled"):
         """End the active task as cancelled. Returns the stop to publish at once, or None when
@@ -314,13 +316,14 @@ class DockingRunner:
 
     def _end(self, error, resting):
         task, self.task, self.cycled, self.resting = self.task, None, None, resting
+        self.resting_error = error if resting == FAILED else None
         self.cycle_stamp = None
         if task is None:
             return None
         retries = task.last.retries if task.last is not None else 0
         task.finish(failure(error, retries))
         self.ended(task)
-        return stop(resting, "%s: %s" % (error.code, error))
+        return stop(resting, "%s: %s" % (error.code, error), self.resting_error)
 
     def frame(self, t, tags, odom_pose, now_pose=None, arrival=None):
         """The Command answering one camera frame at stamp ``t`` [s] with ``tags`` (dict tag
@@ -370,6 +373,6 @@ class DockingRunner:
         except ValueError as e:  # non-finite time or pose: stop, keep the task
             return stop(task.last.state if task.last is not None else IDLE, str(e))
         if task.outcome is not None:
-            self.task, self.resting = None, cmd.state
+            self.task, self.resting, self.resting_error = None, cmd.state, cmd.error
             self.ended(task)
         return cmd

@@ -20,10 +20,11 @@ probability that the published orientation is right (within ``max_flip_angle``);
 ``min_probability`` the pose is ``ambiguous``: its position is good, its rotation may be
 mirrored. ``Detection.covariance`` is the pose covariance (corner noise through the projection
 Jacobian, plus the other solution's weight times its offset: an ambiguous pose says so in its
-orientation variance). With ``yaw_from_edges`` the chosen solution's rotation about the tag's
-vertical axis is replaced by the one the left and right edges' length ratio gives
-(``edge_yaw_rotation``: robust to an fx/fy error, which IPPE reads as a tilt); the probability,
-ambiguity, covariance and reprojection error stay IPPE's.
+orientation variance). With ``tilt_from_edges`` each of the two solutions is turned about the
+tag's vertical and horizontal axes to the yaw and pitch that the ratios of its opposite edges'
+lengths give (``edge_rotation``: robust to an fx/fy error, which IPPE reads as a mirror pair of
+tilts) before they are weighed: solutions that differed only by such a tilt become one
+confident pose; roll, position and reprojection error stay IPPE's.
 
 Tag frame (ar_track_alvar's): origin at the tag centre, x right, y up, z out of the tag face
 towards the camera. Optical frame: z forward, x right, y down.
@@ -75,9 +76,8 @@ class DetectorConfig:
     max_track_error: float = 0.2          # [-] previous pose not used when the position moved
     #                                       more than this fraction of the range
     max_border_error_rate: float = 0.35   # [-] fraction of wrong border cells cv2.aruco accepts
-    yaw_from_edges: bool = False          # replace the pose's rotation about the tag's vertical
-    #                                       axis by the one the ratio of the left and right
-    #                                       edges' lengths gives (robust to an fx/fy error)
+    tilt_from_edges: bool = False         # the tag's yaw and pitch from the ratios of its
+    #                                       opposite edges' lengths (robust to an fx/fy error)
 
     def __post_init__(self):
         self.marker_size = check("marker_size", self.marker_size, 0.0, 10.0, low_open=True)
@@ -100,8 +100,8 @@ class DetectorConfig:
         self.max_track_error = check("max_track_error", self.max_track_error, 0.0, 1.0)
         self.max_border_error_rate = check("max_border_error_rate",
                                            self.max_border_error_rate, 0.0, 1.0)
-        if not isinstance(self.yaw_from_edges, bool):
-            raise ConfigError("parameter yaw_from_edges=%r is not a bool" % (self.yaw_from_edges,))
+        if not isinstance(self.tilt_from_edges, bool):
+            raise ConfigError("parameter tilt_from_edges=%r is not a bool" % (self.tilt_from_edges,))
 
 
 @dataclasses.dataclass
@@ -210,45 +210,49 @@ def _rotation_vector(rot):
     return cv2.Rodrigues(np.asarray(rot, dtype=np.float64))[0].ravel()
 
 
-def _edge_ratio(xy):
-    """log(right edge length / left edge length) of 4 corners TL, TR, BR, BL (any unit)."""
-    return math.log(np.linalg.norm(xy[1] - xy[2]) / np.linalg.norm(xy[0] - xy[3]))
+def _edge_ratios(xy):
+    """[log(right / left edge length), log(bottom / top edge length)] of 4 corners TL, TR, BR,
+    BL (any unit)."""
+    return np.array([math.log(np.linalg.norm(xy[1] - xy[2]) / np.linalg.norm(xy[0] - xy[3])),
+                     math.log(np.linalg.norm(xy[2] - xy[3]) / np.linalg.norm(xy[0] - xy[1]))])
 
 
-def edge_yaw_rotation(rot, t, points, xy, max_turn=0.3, iterations=4):
-    """The rotation ``rot`` (tag -> optical, 3x3) turned about the tag's own vertical axis (y)
-    so that the pose (rotation, ``t`` [m]) predicts the measured ratio of the right and left
-    edges' lengths of the corners ``xy`` (4 x 2 undistorted normalised image coordinates [-],
-    TL, TR, BR, BL; ``points`` their tag-frame corners [m]); None when that does not converge
-    within ``max_turn`` [rad] of ``rot``.
+def edge_rotation(rot, t, points, xy, max_turn=0.3, iterations=4):
+    """The rotation ``rot`` (tag -> optical, 3x3) turned about the tag's own vertical (y) and
+    horizontal (x) axes so that the pose (rotation, ``t`` [m]) predicts the measured ratios of
+    the opposite edges' lengths of the corners ``xy`` (4 x 2 undistorted normalised image
+    coordinates [-], TL, TR, BR, BL; ``points`` their tag-frame corners [m]); None when that
+    does not converge within ``max_turn`` [rad] of ``rot``.
 
-    Why: a vertical edge's image length is its length over its depth, so the ratio is
+    Why: an edge's image length is its length over its depth, so the right/left ratio is
     z_left / z_right, and sin(yaw) = (z_left - z_right) / edge: a first-order cue to the yaw,
-    which a scale error of fx or fy (the same on both edges) does not change. IPPE fits all
-    eight coordinates, and there an aspect error e of fx/fy, seen head-on, looks like the
-    foreshortening of a tilt of acos(1 - e) (0.3 % -> 4.4 deg), which it half believes. The
-    tilt of the vertical axis (pitch, roll) and the position stay the PnP's. Newton's method
-    on the projected ratio (exact for any pose, not only the small-angle form above)."""
-    target = _edge_ratio(xy)
-    delta, step = 0.0, 1e-4                                   # [rad]
+    the bottom/top ratio the same to the pitch, neither changed by a scale error of fx or fy
+    (the same on both edges of a pair). IPPE fits all eight coordinates, and there an aspect
+    error e of fx/fy, seen head-on, looks like the foreshortening of a tilt of acos(1 - e)
+    (0.3 % -> 4.4 deg) either way: two mirror solutions, both half believed. The roll and the
+    position stay the PnP's. Newton's method on the projected ratios (exact for any pose, not
+    only the small-angle form above)."""
+    target = _edge_ratios(xy)
+    turn, step = np.zeros(2), 1e-4                            # [rad] about y, about x
 
     def turned(a):
-        c, s = math.cos(a), math.sin(a)
-        return rot @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+        cy, sy, cx, sx = math.cos(a[0]), math.sin(a[0]), math.cos(a[1]), math.sin(a[1])
+        return rot @ np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]]) @ np.array(
+            [[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
 
-    def ratio(a):
+    def ratios(a):
         q = points @ turned(a).T + t
-        return _edge_ratio(q[:, :2] / q[:, 2:])
+        return _edge_ratios(q[:, :2] / q[:, 2:])
 
     for _ in range(iterations):
-        r0 = ratio(delta)
-        slope = (ratio(delta + step) - r0) / step
-        if not math.isfinite(slope) or abs(slope) < 1e-9:
+        r0 = ratios(turn)
+        jac = np.column_stack([(ratios(turn + step * e) - r0) / step for e in np.eye(2)])
+        if not np.isfinite(jac).all() or abs(np.linalg.det(jac)) < 1e-12:
             return None
-        delta -= (r0 - target) / slope
-        if not math.isfinite(delta) or abs(delta) > max_turn:
+        turn = turn - np.linalg.solve(jac, r0 - target)
+        if not np.isfinite(turn).all() or np.abs(turn).max() > max_turn:
             return None
-    return turned(delta)
+    return turned(turn)
 
 
 class TagDetector:
@@ -366,13 +370,17 @@ class TagDetector:
         if not scored:
             det.reason = "no finite pose in front of the camera"
             return det
+        if self.config.tilt_from_edges:
+            # both solutions turned to the edges' tilt: when that was all that told them apart
+            # (an aspect error's mirror tilt, head-on) they agree within max_flip_angle and the
+            # pose is confident; edges that contradict a solution by over max_turn leave it
+            xy = (ideal - k[:2, 2]) / (k[0, 0], k[1, 1])
+            for s in scored:
+                rot = edge_rotation(s[2], s[3], self._object, xy)
+                if rot is not None:
+                    s[2] = rot
         var = self._weigh(det, scored, corner_sigma, prior)
         self._choose(det, scored, var, k)
-        if self.config.yaw_from_edges:
-            rot = edge_yaw_rotation(det.T_best[:3, :3], det.T_best[:3, 3], self._object,
-                                    (ideal - k[:2, 2]) / (k[0, 0], k[1, 1]))
-            if rot is not None:
-                det.T_best[:3, :3] = rot
         return det
 
     def _weigh(self, det, scored, corner_sigma, prior):
