@@ -41,4 +41,8 @@
     <arg name="dock" value="$(arg dock)"/>
     <arg name="manage_detection" value="$(arg manage_detection)"/>
   </include>
+  <!-- a real robot is not its model: the orientation fused from odometry and the tag's
+       normals, the tag's tilt from its edges, the reprojection gate relative to its size
+       (docs/reality.md; after the nodes' own YAMLs, so that these win) -->
+  <rosparam command="load" file="$(find autocharge)/config/real_world.yaml"/>
 </launch>

@@ -104,16 +104,10 @@
     <param name="docking/measurement/initial_orientation" value="$(arg start_yaw)"/>
     <param name="distance_angle/initial_orientation" value="$(arg start_yaw)"/>
   </group>
-  <group if="$(eval drive != 'firmware' and odometry != '')">
-    <param name="docking/measurement/orientation_source" value="fused"/>
-    <!-- "fused" corrects with the tag's normal, whose yaw IPPE turns by up to 2.6 deg at
-         0.25 m when camera_info's fx, fy are under 1 % off the lens's (calibrated profile):
-         the yaw from the edges' length ratio does not depend on fx, fy -->
-    <param name="tag_detector/tilt_from_edges" value="true"/>
-    <!-- ... and a 1 % aspect error fits no pose within 1.5 px near the dock: the gate grows
-         with the tag's image (3 % of its edge), else the robot is blind for the last 15 cm -->
-    <param name="tag_detector/max_reprojection_ratio" value="0.03"/>
-  </group>
+  <!-- the real robot's settings (robot.launch's): the orientation fused from odometry and the
+       tag's normals, the tag's tilt from its edges, the reprojection gate relative to its size -->
+  <rosparam if="$(eval drive != 'firmware' and odometry != '')" command="load"
+            file="$(find autocharge)/config/real_world.yaml"/>
 
   <node pkg="autocharge" type="dock_monitor" name="dock_monitor" output="screen"
         required="$(arg shutdown_on_result)" launch-prefix="$(arg helper_prefix)">

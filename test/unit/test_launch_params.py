@@ -104,3 +104,30 @@ def test_the_world_may_differ_from_the_belief():
     assert got["robot_urdf"] == "/w/robot.urdf" == cfg.params["/dock_monitor/robot_urdf"].value
     with open(os.path.join(ROOT, "urdf", "robot.urdf")) as f:
         assert cfg.params["/robot_description"].value == f.read()
+
+
+REAL_WORLD = {"/docking/measurement/orientation_source": "fused",
+              "/tag_detector/tilt_from_edges": True,
+              "/tag_detector/max_reprojection_ratio": 0.03}
+
+
+def launch_params(launch, *argv):
+    cfg = roslaunch_config.ROSLaunchConfig()
+    xmlloader.XmlLoader().load(os.path.join(ROOT, "launch", launch), cfg,
+                               argv=[launch] + list(argv), verbose=False)
+    return {k: p.value for k, p in cfg.params.items()}
+
+
+def test_the_real_robot_and_every_profile_but_ideal_get_the_real_world_settings():
+    with open(os.path.join(ROOT, "config", "real_world.yaml")) as f:
+        flat = yaml.safe_load(f)
+    assert {"/docking/measurement/orientation_source": flat["docking"]["measurement"]["orientation_source"],
+            "/tag_detector/tilt_from_edges": flat["tag_detector"]["tilt_from_edges"],
+            "/tag_detector/max_reprojection_ratio": flat["tag_detector"]["max_reprojection_ratio"]
+            } == REAL_WORLD
+    for params in (launch_params("robot.launch"),
+                   launch_params("sim_docking.launch", "profile:=calibrated")):
+        assert {k: params[k] for k in REAL_WORLD} == REAL_WORLD  # over the nodes' own YAMLs
+    ideal = launch_params("sim_docking.launch")
+    assert ideal["/docking/measurement/orientation_source"] == "odom"
+    assert ideal["/tag_detector/tilt_from_edges"] is False
