@@ -98,17 +98,26 @@ wait_charge_timeout: 5.0
 
 # --- the charger as feedback (autocharge.docking.pad_search) ---
 # Arrived while the charger charges is a success, whatever the controller's own end-error
-# estimate. Arrived but not charging: back off and dock again beside the docking point, at
-# the lateral offsets +d, -d, +2d, -2d, ... (d = pad_search_step) up to pad_search_max.
-# [m] step of the searched lateral offsets of the docking point; 0 = no search. Default 0.012.
-pad_search_step: 0.012
+# estimate. Arrived but not charging: back off and dock again at the docking point moved by
+# the next cell of a grid of step d = pad_search_step around it, sideways up to pad_search_max
+# and along the dock's axis up to pad_search_along_max, ring by ring (the 4 neighbours at d,
+# along first, then the diagonals, then 2d, ...), while the time left (time_limit) fits a cell.
+# [m] step of the searched offsets of the docking point, both axes; 0 = no search. At most
+# 28 mm, so that the cells of a 20 mm pad overlap. Default 0.015.
+pad_search_step: 0.015
 # [m] largest lateral offset searched; beyond about 27 mm a 0.15 m tag leaves the 60 deg image
 # at the 0.25 m docking distance. Default 0.03.
 pad_search_max: 0.03
+# [m] largest offset along the dock's axis searched (nearer to and farther from the tag: a lens
+# or focal length the camera_info lacks misjudges the distance); 0 = sideways only. The nearest
+# docking distance, distance_min - this, must still fit the tag picture into the image (checked;
+# about 0.19 m here), far from touching the station. Default 0.03.
+pad_search_along_max: 0.03
 # [m] back off this far beyond the docking pose (in reverse, never towards the station) before
 # docking again at the next offset; farther while the approach is not predicted to succeed.
 # Default 0.15.
 pad_search_backoff: 0.15
 # [s] arrived at a searched offset, or out of tolerance, and not charging this long: the next
-# offset. Default 2.0.
+# offset (a cell's time: this wait and the back-off and approach, as predicted or measured).
+# Default 2.0.
 pad_search_wait: 2.0

@@ -116,8 +116,8 @@ def test_a_charger_that_starts_late_costs_one_pad_search_step():
     cfg = sd.SmoothDockingConfig(wait_charge_timeout=2.0)
     c = sd.SmoothDockingController(cfg)
     run = run_docking(c, start_pose(1.5, 0.0, 0.0), seed=5, charging_at=second_visit)
-    # backed off once, docked again 12 mm beside: charging there (no full retry counted)
-    assert run.state == sd.CHARGING and run.retries == 0 and c.pad_index == 1
+    # backed off once, docked again 15 mm farther out: charging there (no full retry counted)
+    assert run.state == sd.CHARGING and run.retries == 0 and c.pad.index == 1
     assert sd.RETRY in run.states
 
 
@@ -129,14 +129,50 @@ def test_never_charging_fails_to_charge_after_max_retries():
 
 
 def test_never_charging_fails_to_charge_after_the_pad_search_stopped_and_clear():
-    cfg = sd.SmoothDockingConfig(wait_charge_timeout=1.0)
+    cfg = sd.SmoothDockingConfig(wait_charge_timeout=1.0, pad_search_step=0.012,
+                                 pad_search_along_max=0.0)  # sideways only
     c = sd.SmoothDockingController(cfg)
     run = run_docking(c, start_pose(1.0, 0.0, 0.0), seed=5, charging_at=lambda *errors: False)
     assert run.state == sd.FAILED and run.error_code == "failed_to_charge"
     # the four offsets of 12 mm steps up to 30 mm, each one back-off and approach
-    assert c.pad_index == 4 and run.states.count(sd.RETRY) == 4 and run.retries == 0
+    assert c.pad.index == 4 and run.states.count(sd.RETRY) == 4 and run.retries == 0
     assert run.speed < STOPPED and run.min_clearance > CLEARANCE_MIN
     assert run.time < 60.0  # [s] 1 + 4 dockings, bounded
+
+
+# the robot's front (chassis, tyres) at most 0.01 m ahead of the camera, which docks no nearer
+# than distance_min 0.25 m - pad_search_along_max 0.03 m; 5 mm for the creep's overshoot
+NEAREST_FRONT = 0.25 - 0.03 - 0.01 - 0.005  # [m] smallest footprint x in the tag's frame
+
+
+def test_never_charging_the_two_dimensional_search_ends_within_the_time_limit():
+    time_limit = 120.0  # [s] the action's
+    c = sd.SmoothDockingController(sd.SmoothDockingConfig(time_limit=time_limit))
+    run = run_docking(c, start_pose(1.0, 0.0, 0.0), seed=5, charging_at=lambda *errors: False)
+    # 24 cells of about 10 s do not fit: the search stops when the next one would not end in
+    # time, with failed_to_charge (not a timeout), stopped, never nearer than the bound
+    assert run.state == sd.FAILED and run.error_code == "failed_to_charge", run
+    assert 8 <= c.pad.index < len(c.pad.offsets) and run.retries == 0
+    assert run.time + c.pad.cell_time > time_limit and run.time <= time_limit
+    assert run.speed < STOPPED and run.min_clearance > NEAREST_FRONT, run
+
+
+@pytest.mark.parametrize("search, charges", [("sideways", False), ("2d", True)])
+def test_a_distance_misjudged_by_the_lens_charges_with_the_search_along(search, charges):
+    # the tag looks 8.8 % smaller (as through the barrel lens the camera_info lacks): the robot
+    # stops where it measures 0.25 m, truly 0.25 * (1 - 0.088) = 0.228 m, 22 mm too near; the
+    # tag 15 mm to station +y moves it 15 mm beside: sqrt(22^2 + 15^2) = 26.6 mm from the pad
+    # centre (20 mm). Sideways steps of 12 mm leave it at >= 22 mm; one cell 15 mm out charges.
+    sim = KinematicConfig(reality=Reality(tag_scale=-0.088, tag_y=0.015))
+    cfg = (sd.SmoothDockingConfig(pad_search_step=0.012, pad_search_along_max=0.0)
+           if search == "sideways" else sd.SmoothDockingConfig())
+    for i, start in enumerate(sample_starts(3, seed=21)):
+        c = sd.SmoothDockingController(cfg)
+        run = run_docking(c, start, sim, seed=300 + i, charging_at=pad_charger())
+        assert (run.state == sd.CHARGING) == charges, run
+        assert run.speed < STOPPED and run.min_clearance > NEAREST_FRONT, run
+        if charges:
+            assert c.pad.offset == pytest.approx((0.015, 0.0), abs=1e-9) and run.time < 60.0, run
 
 
 @pytest.mark.parametrize("mount_yaw_deg", [2.5, -2.5])
@@ -158,7 +194,16 @@ def test_the_ideal_world_never_searches():
     for i, start in enumerate(sample_starts(5, seed=21)):
         run = run_docking(c, start, KinematicConfig(reality=Reality()), seed=300 + i,
                           charging_at=pad_charger())
-        assert run.state == sd.CHARGING and c.pad_index == 0 and sd.RETRY not in run.states
+        assert run.state == sd.CHARGING and c.pad.index == 0 and sd.RETRY not in run.states
+
+
+def test_the_loop_measures_the_distance_through_the_tag_scale():
+    import numpy as np
+    # a tag 10 % larger than the database's, 1 m straight ahead: it looks as one at 1 / 1.1 m
+    sim = KinematicConfig(reality=Reality(tag_scale=0.1), distance_noise=0.0, angle_noise=0.0,
+                          orientation_noise=0.0)
+    w = KinematicWorld(sim, start_pose(1.0, 0.0, 0.0), np.random.default_rng(0))
+    assert tuple(w.frame()) == pytest.approx((1.0 / 1.1, 0.0, 0.0), abs=1e-9)
 
 
 def test_the_loop_measures_through_the_mount_yaw():

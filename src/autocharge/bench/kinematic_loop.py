@@ -13,8 +13,10 @@ Odometry is the true pose expressed in an odom frame that starts at the robot's 
 
 ``reality`` (an ``autocharge.sim.reality.Reality``, None: the ideal world) moves the true camera
 by its mount error in the floor plane (``mount_x``, ``mount_y``, ``mount_yaw``, in the camera's
-own axes) and the tag on the station against the pad (``tag_y``, ``tag_yaw``); the robot still
-believes the URDF's mount and the database's tag. A frame is then measured as the pipeline
+own axes) and the tag on the station against the pad (``tag_y``, ``tag_yaw``), and its printed
+size (``tag_scale``: the distance measured is the true one / (1 + tag_scale), as a lens or focal
+length the camera_info lacks misjudges it); the robot still believes the URDF's mount and the
+database's tag. A frame is then measured as the pipeline
 does (``autocharge.docking.measurement``): distance and bearing of the tag centre from the true
 camera, the orientation epsilon from odometry (the robot's heading against facing the station;
 ``orientation_source`` "odom", the node's default) or from the tag's normal ("tag"), and theta =
@@ -171,7 +173,8 @@ class KinematicWorld:
         bearing = wrap_angle(math.atan2(-seen.y, -seen.x) - seen.yaw)  # tag centre in the image
         facing = seen.yaw if c.orientation_source == "tag" else self.camera().yaw
         epsilon = wrap_angle(facing - math.pi + c.orientation_noise * noise[2])
-        return DistanceAngle(math.hypot(seen.x, seen.y) * (1.0 + c.distance_noise * noise[0]),
+        d = math.hypot(seen.x, seen.y) / (1.0 + c.reality.tag_scale)  # a bigger tag looks nearer
+        return DistanceAngle(d * (1.0 + c.distance_noise * noise[0]),
                              wrap_angle(epsilon + bearing + c.angle_noise * noise[1]), epsilon)
 
 

@@ -5,9 +5,11 @@ A robot whose camera mount, lens or tag placement differs from its model arrives
 believes the docking point is and may stand beside the pad: the camera measures the station
 through the same error it steers by, so no estimate of its own can see it. The charger can.
 As commercial docks and Fetch's auto dock do, the docking then searches the pad locally:
-it backs off a short way and docks again at the docking point moved sideways by the next
-offset of a bounded pattern (``pattern(step, max_offset)``: +d, -d, +2d, -2d, ... up to the
-largest offset), until the charger charges or the pattern is exhausted.
+it backs off a short way and docks again at the docking point moved by the next offset of a
+bounded pattern (``pattern(step, max_offset, max_along)``: the cells of a grid around the first
+docking point, ring by ring, sideways and along the dock's axis: a lens or tag size the model
+lacks misjudges the distance), until the charger charges, the pattern is exhausted or the time
+left cannot fit another cell.
 
 ``PadCorrections`` keeps, per dock id, the offset at which charging began (along the line
 away from the tag, station y) [m], in a YAML file, so that a docking may start where the last
@@ -15,26 +17,64 @@ one charged (opt-in; a reset forgets them). Frames: the dock's station frame
 (``autocharge.docking.database``).
 """
 import os
-from typing import Dict, List, Tuple
+from typing import Dict, Tuple
 
 import yaml
 
 from autocharge.config import ConfigError, check
+from autocharge.docking.control_law import predict
 
 
-def pattern(step, max_offset):
-    """Lateral offsets [m] of the pad search after the first docking: +step, -step, +2 step,
-    -2 step, ... while |offset| <= max_offset [m] (step 0: no search)."""
+def pattern(step, max_offset, max_along=0.0):
+    """Docking-point offsets (along [m] away from the tag, lateral [m] station y) of the pad
+    search after the first docking: the cells of a grid of ``step`` [m] around it, at most
+    ``max_along`` [m] along and ``max_offset`` [m] beside, the likeliest first, ring by ring:
+    by the distance from the first docking point, then the along neighbours before the lateral
+    ones, positive before negative. With max_along 0 (sideways only): (0, +d), (0, -d),
+    (0, +2d), (0, -2d), ...; step 0: no search. A grid covers every point of its area within
+    step / sqrt(2) of a cell: steps up to 28 mm find a pad of 20 mm radius."""
     step = check("pad_search_step", step, 0.0)
     max_offset = check("pad_search_max", max_offset, 0.0)
-    out: List[float] = []
+    max_along = check("pad_search_along_max", max_along, 0.0)
     if step == 0.0:
-        return out
-    k = 1
-    while k * step <= max_offset + 1e-12:
-        out += [k * step, -k * step]
-        k += 1
-    return out
+        return []
+    na, nl = (int(m / step + 1e-9) for m in (max_along, max_offset))
+    cells = [(i, j) for i in range(-na, na + 1) for j in range(-nl, nl + 1) if i or j]
+    cells.sort(key=lambda ij: (ij[0] ** 2 + ij[1] ** 2, abs(ij[1]), -ij[0], -ij[1]))
+    return [(i * step, j * step) for i, j in cells]
+
+
+def cell_time(config, dock):
+    """[s] a cell of the pad search as predicted: back off ``pad_search_backoff`` and approach
+    again (each as the final approach from there, ``control_law.predict``), then wait
+    ``pad_search_wait``. ``config``: a SmoothDockingConfig, ``dock``: the dock interface."""
+    p = dock.docking_pose()
+    back = predict(config, dock, p._replace(x=p.x + config.pad_search_backoff))
+    return 2.0 * back.time + config.pad_search_wait
+
+
+class PadSearch:
+    """The pad search's progress through ``offsets`` (a pattern()): ``next(t, deadline)``
+    [s] -> the next cell's (along [m], lateral [m]), or None when the pattern is exhausted or
+    the time to ``deadline`` cannot fit another cell. A cell's time: the longest one so far
+    (from its next() to the following), at least ``prior`` [s] (its estimate)."""
+
+    def __init__(self, offsets, prior):
+        self.offsets, self.prior = offsets, check("pad cell time", prior, 0.0)
+        self.reset()
+
+    def reset(self):
+        self.index, self.offset = 0, (0.0, 0.0)  # [-] cells tried, [m] the last one's offset
+        self.cell_start, self.cell_time = None, self.prior  # [s]
+
+    def next(self, t, deadline):
+        if self.cell_start is not None:
+            self.cell_time = max(self.cell_time, t - self.cell_start)
+        if self.index >= len(self.offsets) or t + self.cell_time > deadline:
+            return None
+        self.offset, self.cell_start = self.offsets[self.index], t
+        self.index += 1
+        return self.offset
 
 
 def corrections_path(docks_file):

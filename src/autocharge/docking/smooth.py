@@ -54,11 +54,12 @@ States: ``searching`` (no station estimate: rotate in place, at most ``search_an
 (stopped at the docking point; final when no charging signal is given),
 ``waiting_for_charge``, ``charging`` (final), ``failed`` (final, with a typed error).
 
-The charger is the truth (``autocharge.docking.pad_search``): arrived while the dock charges
-is a success whatever the own error estimate (no retry, failure or time limit overrides it);
-arrived and not charging within the wait (``pad_search_wait`` when out of tolerance), the pad
-is searched: back off ``pad_search_backoff`` (``retry``) and approach the docking point moved
-sideways by the pattern's next offset; then FailedToCharge (FailedToControl if out of tolerance).
+The charger is the truth (``autocharge.docking.pad_search``): arrived while the dock charges is a
+success whatever else (own error estimate, retry, failure, time limit); arrived and not charging
+within the wait (``pad_search_wait`` when out of tolerance), the pad is searched: back off
+``pad_search_backoff`` (``retry``), approach the docking point moved by the pattern's next offset
+(sideways, along); then, or when the time left cannot fit another, FailedToCharge (FailedToControl
+if out of tolerance).
 
 Before each approach the same law is run forwards in time from the current estimate
 (``predict``, an ideal unicycle): an approach starts only when the predicted end errors are
@@ -81,7 +82,7 @@ from autocharge.docking.control_law import (PredictedEnd, approach_command, appr
                                             bearing_limit, camera_errors, end_within_tolerance,
                                             predict, smooth_command, tag_view)
 from autocharge.docking.dock import CameraTagDock
-from autocharge.docking.pad_search import pattern
+from autocharge.docking.pad_search import PadSearch, cell_time, pattern
 from autocharge.docking.station_filter import PoseFilterConfig, StationPoseFilter
 from autocharge.docking.types import (CHARGING, DOCKED, FAILED, FINAL_STATES,
                                       WAITING_FOR_CHARGE, Command, DockingError,
@@ -140,9 +141,10 @@ class SmoothDockingConfig:
     time_limit: float = 120.0           # [s] whole docking, from the first update
     wait_charge_timeout: float = 5.0    # [s] docked without charging this long: retry
     # the charger as feedback: the pad searched beside the docking point (pad_search_step 0: off)
-    pad_search_step: float = 0.012      # [m] lateral step of the searched docking points
+    pad_search_step: float = 0.015      # [m] step of the searched docking points (both axes)
     pad_search_max: float = 0.03        # [m] largest lateral offset searched (beyond ~27 mm a
     #                                     0.15 m tag leaves the 60 deg image at 0.25 m)
+    pad_search_along_max: float = 0.03  # [m] largest offset along the axis searched (0: sideways)
     pad_search_backoff: float = 0.15    # [m] back off this far beyond the docking pose to dock again
     pad_search_wait: float = 2.0        # [s] docked at a searched point (or out of tolerance)
     #                                     without charging this long: the next point
@@ -158,7 +160,7 @@ class SmoothDockingConfig:
             setattr(self, name, check(name, getattr(self, name), **pos))
         for name in ("camera_x", "beta", "lam", "target_projection", "lookahead_ratio",
                      "blind_distance", "align_distance", "align_gain", "search_angle",
-                     "fov_margin", "pad_search_step", "pad_search_max"):
+                     "fov_margin", "pad_search_step", "pad_search_max", "pad_search_along_max"):
             setattr(self, name, check(name, getattr(self, name), 0.0))
         self.v_min = check("v_min", self.v_min, 0.0, self.v_max)
         self.v_creep = check("v_creep", self.v_creep, 0.0, self.v_max, low_open=True)
@@ -174,9 +176,9 @@ class SmoothDockingConfig:
 def check_dock(config, dock):
     """Raise ConfigError when ``dock``'s tag picture does not fit into the image at its
     docking distance with the config's field of view and fov_margin."""
-    if bearing_limit(config, dock, dock.docking_distance) <= 0.0:
+    if bearing_limit(config, dock, dock.docking_distance - config.pad_search_along_max) <= 0.0:
         raise ConfigError("dock %s: the tag picture does not fit into the image at distance_min "
-                          "with fov_margin=%g" % (dock.id, config.fov_margin))
+                          "- pad_search_along_max with fov_margin=%g" % (dock.id, config.fov_margin))
 
 
 class SmoothDockingController:
@@ -191,7 +193,8 @@ class SmoothDockingController:
         c = self.config
         self.filter = StationPoseFilter(PoseFilterConfig(c.filter_coef, c.filter_timeout),
                                         self.dock.camera_x)
-        self.pad_offsets = pattern(c.pad_search_step, c.pad_search_max)  # [m] lateral
+        self.pad = PadSearch(pattern(c.pad_search_step, c.pad_search_max, c.pad_search_along_max),
+                             cell_time(c, self.dock))
         self.reset()
 
     def reset(self):
@@ -210,7 +213,7 @@ class SmoothDockingController:
         self.unseen_since = None     # [s] tag expected in view but not seen since
         self.rejected = 0            # [-] measurements refused (non-finite, out of order)
         self.prediction: Optional[PredictedEnd] = None
-        self.offset, self.pad_index = 0.0, 0  # [m] docking point's lateral offset, [-] offsets tried
+        self.pad.reset()
         self.point = self.dock.docking_point()  # the camera's docking point aimed at
         self.backoff_x = None        # [m] base_link x where a reverse leg may end (None: staging)
         self.off_tolerance = self.on_charger = False  # arrived out of tolerance; ... and charging
@@ -328,34 +331,33 @@ class SmoothDockingController:
 
     def _wait_for_charge(self, t, charging):
         c = self.config
-        searching = self.off_tolerance or self.pad_index > 0
+        searching = self.off_tolerance or self.pad.index > 0
         wait = c.pad_search_wait if searching else c.wait_charge_timeout
+        left = self.start_time + c.time_limit - t  # [s]
         if charging:
-            self._enter(CHARGING, t, "charging %+.0f mm beside" % (self.offset * 1e3)
-                        if self.pad_index else "charging")
+            self._enter(CHARGING, t, "charging %+.0f mm along, %+.0f mm beside"
+                        % tuple(1e3 * o for o in self.pad.offset) if self.pad.index else "charging")
         elif t - self.state_time <= wait:
             return
-        elif self.pad_index < len(self.pad_offsets):
+        elif self.pad.next(t, t + left) is not None:
             self._search_pad(t)
         elif self.off_tolerance:
             self._retry(t, FailedToControl, self.message.replace("waiting for charge",
                                                                  "not charging"))
-        elif self.pad_offsets:
-            self._fail(FailedToCharge("not charging at the docking point nor at %d offsets up "
-                                      "to %.0f mm beside it" % (len(self.pad_offsets),
-                                                                c.pad_search_max * 1e3)))
+        elif self.pad.offsets:
+            self._fail(FailedToCharge("not charging at the docking point nor at %d of %d offsets (%.0f"
+                                      " s left)" % (self.pad.index, len(self.pad.offsets), left)))
         else:
             self._retry(t, FailedToCharge, "not charging %.1f s after docking" % wait)
 
     def _search_pad(self, t):
-        """Back off a short way, then dock again at the next offset of the pad search."""
-        self.offset = self.pad_offsets[self.pad_index]
-        self.pad_index += 1
-        self.point = self.dock.docking_point(0.0, self.offset)
-        self.backoff_x = self.dock.docking_pose().x + self.config.pad_search_backoff
+        """Back off a short way, then dock again at the pad search's next offset."""
+        along, lateral = self.pad.offset
+        self.point = self.dock.docking_point(along, lateral)
+        self.backoff_x = self.dock.docking_pose(along).x + self.config.pad_search_backoff
         self.backward = True
-        self._enter(RETRY, t, "pad search %d/%d: not charging; docking again %+.0f mm beside"
-                    % (self.pad_index, len(self.pad_offsets), self.offset * 1e3))
+        self._enter(RETRY, t, "pad search %d/%d: not charging; docking again %+.0f mm along, %+.0f"
+                    " mm beside" % (self.pad.index, len(self.pad.offsets), along * 1e3, lateral * 1e3))
 
     def _retry(self, t, error_type, why):
         if self.on_charger:
