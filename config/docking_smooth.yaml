@@ -103,8 +103,10 @@ wait_charge_timeout: 5.0
 # and along the dock's axis up to pad_search_along_max, ring by ring (the 4 neighbours at d,
 # along first, then the diagonals, then 2d, ...), while the time left (time_limit) fits a cell.
 # [m] step of the searched offsets of the docking point, both axes; 0 = no search. At most
-# 28 mm, so that the cells of a 20 mm pad overlap. Default 0.015.
-pad_search_step: 0.015
+# 28 mm, so that the cells of a 20 mm pad overlap; 120 s fit about 8 cells of some 10 s after
+# the first docking, so 24 mm (with the maxima 30 mm: the 3 x 3 grid) reaches the farthest
+# (44 mm beside or along). Default 0.024.
+pad_search_step: 0.024
 # [m] largest lateral offset searched; beyond about 27 mm a 0.15 m tag leaves the 60 deg image
 # at the 0.25 m docking distance. Default 0.03.
 pad_search_max: 0.03

@@ -113,10 +113,12 @@ def test_a_charger_that_starts_late_costs_one_pad_search_step():
         elif not here and visits and visits[-1]:
             visits.append(False)
         return here and len(visits) >= 3
-    cfg = sd.SmoothDockingConfig(wait_charge_timeout=2.0)
+    # sideways: this charger looks at the distance only (20 mm), an along cell leaves it
+    cfg = sd.SmoothDockingConfig(wait_charge_timeout=2.0, pad_search_step=0.012,
+                                 pad_search_along_max=0.0)
     c = sd.SmoothDockingController(cfg)
     run = run_docking(c, start_pose(1.5, 0.0, 0.0), seed=5, charging_at=second_visit)
-    # backed off once, docked again 15 mm farther out: charging there (no full retry counted)
+    # backed off once, docked again 12 mm beside: charging there (no full retry counted)
     assert run.state == sd.CHARGING and run.retries == 0 and c.pad.index == 1
     assert sd.RETRY in run.states
 
@@ -147,9 +149,10 @@ NEAREST_FRONT = 0.25 - 0.03 - 0.01 - 0.005  # [m] smallest footprint x in the ta
 
 def test_never_charging_the_two_dimensional_search_ends_within_the_time_limit():
     time_limit = 120.0  # [s] the action's
-    c = sd.SmoothDockingController(sd.SmoothDockingConfig(time_limit=time_limit))
+    c = sd.SmoothDockingController(sd.SmoothDockingConfig(time_limit=time_limit,
+                                                          pad_search_step=0.015))
     run = run_docking(c, start_pose(1.0, 0.0, 0.0), seed=5, charging_at=lambda *errors: False)
-    # 24 cells of about 10 s do not fit: the search stops when the next one would not end in
+    # 15 mm steps: 24 cells of about 10 s do not fit: the search stops when the next one would not end in
     # time, with failed_to_charge (not a timeout), stopped, never nearer than the bound
     assert run.state == sd.FAILED and run.error_code == "failed_to_charge", run
     assert 8 <= c.pad.index < len(c.pad.offsets) and run.retries == 0
@@ -162,7 +165,7 @@ def test_a_distance_misjudged_by_the_lens_charges_with_the_search_along(search, 
     # the tag looks 8.8 % smaller (as through the barrel lens the camera_info lacks): the robot
     # stops where it measures 0.25 m, truly 0.25 * (1 - 0.088) = 0.228 m, 22 mm too near; the
     # tag 15 mm to station +y moves it 15 mm beside: sqrt(22^2 + 15^2) = 26.6 mm from the pad
-    # centre (20 mm). Sideways steps of 12 mm leave it at >= 22 mm; one cell 15 mm out charges.
+    # centre (20 mm). Sideways steps of 12 mm leave it at >= 22 mm; one cell 24 mm out charges.
     sim = KinematicConfig(reality=Reality(tag_scale=-0.088, tag_y=0.015))
     cfg = (sd.SmoothDockingConfig(pad_search_step=0.012, pad_search_along_max=0.0)
            if search == "sideways" else sd.SmoothDockingConfig())
@@ -172,7 +175,7 @@ def test_a_distance_misjudged_by_the_lens_charges_with_the_search_along(search, 
         assert (run.state == sd.CHARGING) == charges, run
         assert run.speed < STOPPED and run.min_clearance > NEAREST_FRONT, run
         if charges:
-            assert c.pad.offset == pytest.approx((0.015, 0.0), abs=1e-9) and run.time < 60.0, run
+            assert c.pad.offset == pytest.approx((0.024, 0.0), abs=1e-9) and run.time < 60.0, run
 
 
 @pytest.mark.parametrize("mount_yaw_deg", [2.5, -2.5])

@@ -199,21 +199,21 @@ def test_charging_at_a_searched_point_is_a_success():
 
 
 def test_the_first_cell_is_along_the_axis_away_from_the_tag():
-    c, signal = controller()  # defaults: 15 mm steps, 30 mm along and beside
+    c, signal = controller()  # defaults: 24 mm steps, 30 mm along and beside (the 3 x 3 grid)
     cycle(c, signal, 0.3, DOCKED, False)
     cmd = cycle(c, signal, 5.4, DOCKED, False)
-    # the docking point 15 mm farther from the tag: camera 0.265 m, base_link 0.305 m; the
-    # back-off line 0.15 m beyond that, 0.455 m
+    # the docking point 24 mm farther from the tag: camera 0.274 m, base_link 0.314 m; the
+    # back-off line 0.15 m beyond that, 0.464 m
     assert (cmd.state, cmd.retries) == (sd.RETRY, 0) and cmd.linear < 0.0
-    assert tuple(c.point) == pytest.approx((0.265, 0.0, math.pi), abs=TOL)
-    assert c.backoff_x == pytest.approx(0.455, abs=TOL)
-    assert cycle(c, signal, 6.0, Pose2D(0.45, 0.0, math.pi), False).state == sd.RETRY
-    assert cycle(c, signal, 6.1, Pose2D(0.46, 0.0, math.pi), False).state == sd.APPROACH
-    # arrived where the camera is at 0.265 m (base_link 0.305): charging there
-    assert cycle(c, signal, 7.0, Pose2D(0.305, 0.0, math.pi), True).state == \
+    assert tuple(c.point) == pytest.approx((0.274, 0.0, math.pi), abs=TOL)
+    assert c.backoff_x == pytest.approx(0.464, abs=TOL)
+    assert cycle(c, signal, 6.0, Pose2D(0.46, 0.0, math.pi), False).state == sd.RETRY
+    assert cycle(c, signal, 6.1, Pose2D(0.47, 0.0, math.pi), False).state == sd.APPROACH
+    # arrived where the camera is at 0.274 m (base_link 0.314): charging there
+    assert cycle(c, signal, 7.0, Pose2D(0.314, 0.0, math.pi), True).state == \
         sd.WAITING_FOR_CHARGE
-    cmd = cycle(c, signal, 7.1, Pose2D(0.305, 0.0, math.pi), True)
-    assert cmd.state == sd.CHARGING and "+15 mm along, +0 mm beside" in cmd.message
+    cmd = cycle(c, signal, 7.1, Pose2D(0.314, 0.0, math.pi), True)
+    assert cmd.state == sd.CHARGING and "+24 mm along, +0 mm beside" in cmd.message
 
 
 def test_no_cell_is_started_that_cannot_end_within_the_time_limit():
@@ -224,7 +224,7 @@ def test_no_cell_is_started_that_cannot_end_within_the_time_limit():
     cmd = cycle(c, signal, 5.4, DOCKED, False)
     assert cmd.state == sd.FAILED and cmd.error.code == "failed_to_charge"
     assert (cmd.linear, cmd.angular, c.pad.index) == (0.0, 0.0, 0)
-    assert "0 of 24 offsets (3 s left)" in cmd.message
+    assert "0 of 8 offsets (3 s left)" in cmd.message
 
 
 def test_without_a_search_the_old_retry():

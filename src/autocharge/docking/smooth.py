@@ -141,7 +141,7 @@ class SmoothDockingConfig:
     time_limit: float = 120.0           # [s] whole docking, from the first update
     wait_charge_timeout: float = 5.0    # [s] docked without charging this long: retry
     # the charger as feedback: the pad searched beside the docking point (pad_search_step 0: off)
-    pad_search_step: float = 0.015      # [m] step of the searched docking points (both axes)
+    pad_search_step: float = 0.024      # [m] step of the searched docking points (both axes)
     pad_search_max: float = 0.03        # [m] largest lateral offset searched (beyond ~27 mm a
     #                                     0.15 m tag leaves the 60 deg image at 0.25 m)
     pad_search_along_max: float = 0.03  # [m] largest offset along the axis searched (0: sideways)
