@@ -42,6 +42,7 @@ YAW_TOL = math.radians(3.0)   # [rad] direction of the tag normal in the floor p
 MARKER_ID = 0
 OPTICAL_FRAME = "camera_link_optical"
 WAIT = 90.0                   # [s] wall clock for the simulation to start and send the frames
+TF_WAIT = 5.0                 # [s] wall clock for a confident pose's tf after its marker message
 TOPICS = ("ar_pose_marker", "flagged/ar_pose_marker")
 TAG_SIZE = 0.15               # [m] marker_size 15 cm of config/detector.yaml
 
@@ -108,7 +109,11 @@ class DetectorAccuracy(unittest.TestCase):
                     "world", OPTICAL_FRAME, stamp, rospy.Duration(5.0)).transform)
                 truth = geometry.invert(t_world_optical) @ t_world_station @ T_STATION_TAG
                 tag_tf = None
-                if buffer.can_transform(OPTICAL_FRAME, "ar_marker_%d" % MARKER_ID, stamp):
+                # a confident pose's tf comes on /tf, another connection than the markers':
+                # waited for (a busy machine delivers it later); an ambiguous one has none
+                confident = any(m.id == MARKER_ID for m in got[TOPICS[0]][stamp].markers)
+                if buffer.can_transform(OPTICAL_FRAME, "ar_marker_%d" % MARKER_ID, stamp,
+                                        rospy.Duration(TF_WAIT if confident else 0.0)):
                     tag_tf = transform_to_matrix(buffer.lookup_transform(
                         OPTICAL_FRAME, "ar_marker_%d" % MARKER_ID, stamp).transform)
                 for topic in TOPICS:

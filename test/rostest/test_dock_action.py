@@ -35,6 +35,8 @@ SERVER_WAIT = STARTUP    # [s] wall clock for the action servers and ground trut
 STOP_SPEED = 0.005       # [m/s] true speed of a stopped robot (the charger's own threshold)
 STOP_TURN_RATE = 0.02    # [rad/s] true turn rate of a stopped robot
 SETTLE = 1.0             # [s] sim time after the result before the robot is judged stopped
+IN_FLIGHT = 0.1          # [s] sim time (a camera period) after the result within which a cmd_vel
+#                          sent before it may still arrive (another connection than the result's)
 CANCEL_STOP = 0.5        # [s] sim time within which a cancel's zero cmd_vel must come
 CAMERA_X = package_robot().camera_x     # [m] camera_link ahead of base_link (the URDF's)
 STAGING_TOL = 0.03       # [m] camera distance from the tag after undocking, against staging_distance
@@ -148,10 +150,11 @@ class DockActionTest(unittest.TestCase):
         return client.get_state(), client.get_result()
 
     def assert_stopped(self):
-        """Every cmd_vel after the result zero, and the robot still a moment later."""
+        """Every cmd_vel that arrived a camera period after the result or later zero, and the
+        robot still a moment later."""
         t = rospy.get_time()
         sleep_sim(SETTLE)
-        cmds = self.truth.commands_since(t)
+        cmds = self.truth.commands_since(t + IN_FLIGHT)
         self.assertTrue(cmds, "no cmd_vel answered the frames after the result")
         for c in cmds:
             self.assertEqual((c.linear.x, c.angular.z), (0.0, 0.0), "cmd_vel after the result")
