@@ -25,6 +25,7 @@ import serial
 ROOT = Path(__file__).resolve().parents[2]
 FIRMWARE = ROOT / "firmware"
 BENCH = FIRMWARE / "sim" / "build" / "base_bench"
+HEADER_LINES = 5  # lines the bench's start-up may print before its PTY line
 # FIRMWARE_ELF runs the bench tests on another build of the sketch, e.g. against a generated
 # stock ros_lib: make -C firmware LIB_DIR=... BUILD=...
 ELF = Path(os.environ.get("FIRMWARE_ELF", FIRMWARE / "build" / "autocharge_base.elf"))
@@ -126,9 +127,17 @@ class Bench:
     def __init__(self, *args):
         self.proc = subprocess.Popen([str(BENCH), *args, str(ELF)], stdout=subprocess.PIPE,
                                      stderr=subprocess.DEVNULL, text=True)
-        self.header = self.proc.stdout.readline()
-        line = self.proc.stdout.readline()
-        assert line.startswith("PTY /dev/"), (self.header, line)
+        # the BENCH header, then the PTY line; by prefix, as chain_harness reads them (beside
+        # stress-ng the PTY line once came first, with no header before it)
+        self.header, seen = None, []
+        for _ in range(HEADER_LINES):
+            line = self.proc.stdout.readline()
+            seen.append(line)
+            if line.startswith("BENCH"):
+                self.header = line
+            elif line.startswith("PTY /dev/") or not line:
+                break
+        assert line.startswith("PTY /dev/"), seen
         self.states = []  # STATE dicts, t [s] simulated
         self.last_host = time.monotonic()  # [s] host time of the last STATE line
         self.done = None
