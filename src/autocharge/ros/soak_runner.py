@@ -44,6 +44,8 @@ WALL_PER_SIM = 20.0      # [-] wall backstop of a goal: this many times its sim 
 WALL_MIN = 300.0         # [s] ... and at least this
 CYCLE_POLL = 0.05              # [s] wall clock between two looks at a goal
 SAMPLE_SETTLE = 0.5      # [s] wall clock between asking the pids and reading /proc
+PID_TRIES = 3            # [-] getPid calls per node before it is taken for gone
+PID_RETRY_WAIT = 0.2     # [s] wall clock between them
 # [s] wall clock from the start to the baseline at least: the master's XML-RPC calls to the
 # nodes while they registered leave kept-alive connections, a thread and a descriptor each in
 # the node, that close when rospy's default socket timeout (60 s) runs out
@@ -57,14 +59,16 @@ def node_pids(master, caller):
     pubs, subs, srvs = master.getSystemState()
     names = {n for _, nodes in pubs + subs + srvs for n in nodes} - {caller}
     for name in sorted(names):
-        try:
-            proxy = xmlrpc.client.ServerProxy(master.lookupNode(name))
-            code, _, pid = proxy.getPid(caller)
-            proxy("close")()  # the node's thread serving this connection ends
-            if code == 1:
-                pids[name] = pid
-        except Exception:  # a node going away between the two calls: not sampled
-            continue
+        for _ in range(PID_TRIES):  # a busy node's XML-RPC server may drop one call
+            try:
+                proxy = xmlrpc.client.ServerProxy(master.lookupNode(name))
+                code, _, pid = proxy.getPid(caller)
+                proxy("close")()  # the node's thread serving this connection ends
+                if code == 1:
+                    pids[name] = pid
+                break
+            except Exception:  # a node going away between the calls: not sampled
+                time.sleep(PID_RETRY_WAIT)
     return pids
 
 
