@@ -261,8 +261,8 @@ class DockingRunner:
         self.last_arrival = None      # [s] when it arrived (its stamp when not told)
         self.regular = False          # the last frame came within frame_overdue of the one before
         self.halted = False           # stopped between frames (halt()) since the last frame
-        self.resting = IDLE           # state of the stops without a task
-        self.resting_error = None     # ... and its DockingError (the last task's, when FAILED)
+        self.resting = stop(IDLE, "no goal")  # the stop answering frames without a task: the
+        #                               last task's end state (and its error, when FAILED)
         self.skipped = 0              # [-] frames answered with a stop for want of an odom pose
         self.repeats = 0              # [-] frames that came again (not answered twice)
 
@@ -276,7 +276,7 @@ class DockingRunner:
 
     def idle(self):
         """The stop answering a frame without a task."""
-        return stop(self.resting, "no goal", self.resting_error)
+        return self.resting
 
     def cancel(self, why="cancelled"):
         """End the active task as cancelled. Returns the stop to publish at once, or None when
@@ -315,15 +315,15 @@ class DockingRunner:
         return self._end(TimeJumpedBack("time jumped back: %s" % why), FAILED)
 
     def _end(self, error, resting):
-        task, self.task, self.cycled, self.resting = self.task, None, None, resting
-        self.resting_error = error if resting == FAILED else None
+        task, self.task, self.cycled = self.task, None, None
+        self.resting = stop(resting, "no goal", error if resting == FAILED else None)
         self.cycle_stamp = None
         if task is None:
             return None
         retries = task.last.retries if task.last is not None else 0
         task.finish(failure(error, retries))
         self.ended(task)
-        return stop(resting, "%s: %s" % (error.code, error), self.resting_error)
+        return self.resting._replace(message="%s: %s" % (error.code, error))
 
     def frame(self, t, tags, odom_pose, now_pose=None, arrival=None):
         """The Command answering one camera frame at stamp ``t`` [s] with ``tags`` (dict tag
@@ -373,6 +373,6 @@ class DockingRunner:
         except ValueError as e:  # non-finite time or pose: stop, keep the task
             return stop(task.last.state if task.last is not None else IDLE, str(e))
         if task.outcome is not None:
-            self.task, self.resting, self.resting_error = None, cmd.state, cmd.error
+            self.task, self.resting = None, stop(cmd.state, "no goal", cmd.error)
             self.ended(task)
         return cmd
