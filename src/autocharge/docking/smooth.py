@@ -333,20 +333,20 @@ class SmoothDockingController:
         c = self.config
         searching = self.off_tolerance or self.pad.index > 0
         wait = c.pad_search_wait if searching else c.wait_charge_timeout
-        left = self.start_time + c.time_limit - t  # [s]
+        deadline = self.start_time + c.time_limit  # [s] the time_limit's
         if charging:
             self._enter(CHARGING, t, "charging %+.0f mm along, %+.0f mm beside"
                         % tuple(1e3 * o for o in self.pad.offset) if self.pad.index else "charging")
         elif t - self.state_time <= wait:
             return
-        elif self.pad.next(t, t + left) is not None:
+        elif self.pad.next(t, deadline) is not None:
             self._search_pad(t)
         elif self.off_tolerance:
             self._retry(t, FailedToControl, self.message.replace("waiting for charge",
                                                                  "not charging"))
         elif self.pad.offsets:
-            self._fail(FailedToCharge("not charging at the docking point nor at %d of %d offsets (%.0f"
-                                      " s left)" % (self.pad.index, len(self.pad.offsets), left)))
+            self._fail(FailedToCharge("not charging at the docking point nor at %d of %d offsets (%.0f s"
+                                      " left)" % (self.pad.index, len(self.pad.offsets), deadline - t)))
         else:
             self._retry(t, FailedToCharge, "not charging %.1f s after docking" % wait)
 

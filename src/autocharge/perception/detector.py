@@ -433,8 +433,7 @@ class TagDetector:
             det.covariance = det.covariance + p_other * np.outer(offset, offset)
         gate = cfg.max_reprojection_error  # [px]
         if cfg.max_reprojection_ratio > 0.0 and t[2] > 0.0:  # the edge [px] at the tag's depth
-            edge = k[0, 0] * float(np.linalg.norm(self._object[1] - self._object[0])) / t[2]
-            gate = max(gate, cfg.max_reprojection_ratio * edge)
+            gate = max(gate, cfg.max_reprojection_ratio * k[0, 0] * cfg.marker_size / t[2])
         fit = max(0.0, 1.0 - det.reprojection_error / gate)
         if float(rot[:, 2] @ t) >= 0.0:
             det.reason = "pose facing away from the camera"
