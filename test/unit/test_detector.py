@@ -353,6 +353,13 @@ EDGE_YAW_NOISE_MAX = math.radians(0.6)  # [rad] std of the edge yaw under NOISE_
 #   1.2 mm of the 0.15 m edge -> 0.46 deg (measured 0.47; IPPE's own yaw: 1.9)
 
 
+def lens(fx_error):
+    """A lens's K: camera_info's K with fx off by ``fx_error`` [-], fy exact."""
+    k_lens = K.copy()
+    k_lens[0, 0] *= 1.0 + fx_error
+    return k_lens
+
+
 def yaw_pair(true_yaw, k_lens, distance=DOCK_DISTANCE, noise=0.0, seed=0):
     """(IPPE yaw, edge yaw) [rad] of a tag at ``distance`` [m] turned by ``true_yaw`` [rad],
     its exact corners projected with ``k_lens`` (plus gaussian ``noise`` [px]) and given to
@@ -372,9 +379,7 @@ def yaw_pair(true_yaw, k_lens, distance=DOCK_DISTANCE, noise=0.0, seed=0):
 @pytest.mark.parametrize("fx_sign, yaw_deg, ippe_biased", [(1, 0.0, False), (1, 2.0, True),
                                                           (-1, 0.0, True), (-1, 2.0, True)])
 def test_edge_yaw_is_robust_to_an_fx_error(fx_sign, yaw_deg, ippe_biased):
-    k_lens = K.copy()
-    k_lens[0, 0] *= 1.0 + fx_sign * FX_ERROR
-    ippe, edge = yaw_pair(math.radians(yaw_deg), k_lens)
+    ippe, edge = yaw_pair(math.radians(yaw_deg), lens(fx_sign * FX_ERROR))
     assert (abs(ippe - math.radians(yaw_deg)) > IPPE_BIAS_MIN) == ippe_biased
     assert abs(edge - math.radians(yaw_deg)) < EDGE_YAW_TOL
 
@@ -409,9 +414,8 @@ NEAR_DOCK_POSITION_TOL = 0.005    # [m] the position under that aspect error (me
 
 
 def aspect_corners(distance, yaw_deg):
-    k_lens = K.copy()
-    k_lens[0, 0] *= 1.0 + ASPECT_ERROR
-    return project(tag_pose(distance, math.radians(yaw_deg)), tag_image.tag_corners(SIZE), k_lens)
+    return project(tag_pose(distance, math.radians(yaw_deg)), tag_image.tag_corners(SIZE),
+                   lens(ASPECT_ERROR))
 
 
 def test_ratio_gate_keeps_a_near_tag_seen_through_an_aspect_error():

@@ -4,6 +4,7 @@ off its perpendicular line, the tag in view with a 10 deg margin), where the the
 fails near and off the line; and it fails with the right typed error when it must."""
 import math
 
+import numpy as np
 import pytest
 
 from autocharge.docking import smooth as sd
@@ -201,7 +202,6 @@ def test_the_ideal_world_never_searches():
 
 
 def test_the_loop_measures_the_distance_through_the_tag_scale():
-    import numpy as np
     # a tag 10 % larger than the database's, 1 m straight ahead: it looks as one at 1 / 1.1 m
     sim = KinematicConfig(reality=Reality(tag_scale=0.1), distance_noise=0.0, angle_noise=0.0,
                           orientation_noise=0.0)
@@ -210,7 +210,6 @@ def test_the_loop_measures_the_distance_through_the_tag_scale():
 
 
 def test_the_loop_measures_through_the_mount_yaw():
-    import numpy as np
     # camera 1 m straight in front of the tag, facing it, turned 2 deg left on its mount: the
     # tag appears 2 deg to the right (bearing -2 deg); epsilon from odometry stays 0, so
     # theta = epsilon + bearing = -2 deg; the distance is unchanged (the turn is about the camera)
@@ -238,7 +237,6 @@ def test_time_limit_fails_with_timeout():
 
 # ---- the loop's own model --------------------------------------------------------------------
 def world_at(distance, theta, bearing, **kwargs):
-    import numpy as np
     return KinematicWorld(KinematicConfig(**kwargs), start_pose(distance, theta, bearing),
                           np.random.default_rng(0))
 

@@ -34,9 +34,16 @@ ARGS = {
 LAUNCH_OWNED = {"start_x", "start_y", "start_yaw", "docks_file", "drive", "serial_link"}
 
 
-def bridge_params(*argv):
+def load_launch(launch, *argv):
+    """roslaunch's configuration of launch/``launch`` with the arguments ``argv``."""
     cfg = roslaunch_config.ROSLaunchConfig()
-    xmlloader.XmlLoader().load(LAUNCH, cfg, argv=["sim_docking.launch"] + list(argv), verbose=False)
+    xmlloader.XmlLoader().load(os.path.join(ROOT, "launch", launch), cfg,
+                               argv=[launch] + list(argv), verbose=False)
+    return cfg
+
+
+def bridge_params(*argv):
+    cfg = load_launch("sim_docking.launch", *argv)
     return {k[len(BRIDGE):]: p.value for k, p in cfg.params.items() if k.startswith(BRIDGE)}, cfg
 
 
@@ -112,10 +119,7 @@ REAL_WORLD = {"/docking/measurement/orientation_source": "fused",
 
 
 def launch_params(launch, *argv):
-    cfg = roslaunch_config.ROSLaunchConfig()
-    xmlloader.XmlLoader().load(os.path.join(ROOT, "launch", launch), cfg,
-                               argv=[launch] + list(argv), verbose=False)
-    return {k: p.value for k, p in cfg.params.items()}
+    return {k: p.value for k, p in load_launch(launch, *argv).params.items()}
 
 
 def test_the_real_robot_and_every_profile_but_ideal_get_the_real_world_settings():
