@@ -110,6 +110,14 @@ def replay(bag, tmp_path_factory):
                 return False
             return all(node in subs.get(topic, ()) for topic, node in LISTENERS)
         wait_for("rviz to subscribe", rviz_listens)
+
+        def player_ready():  # on a busy machine rviz can be up before the player's service
+            try:
+                master.lookupService("/play/pause_playback")
+                return True
+            except Exception:  # not registered yet
+                return False
+        wait_for("the player's pause_playback service", player_ready)
         time.sleep(1.0)  # connections follow the registrations
         subprocess.run(["rosservice", "call", "/play/pause_playback", "data: false"], env=env,
                        check=True, stdout=subprocess.DEVNULL, timeout=30)
